@@ -1,0 +1,138 @@
+//! Where requests come from: uniform, an OD matrix, or a gravity model.
+
+use crate::model::NodeId;
+use crate::network::{OdMatrix, RoadNetwork, TravelTimes};
+use crate::Error;
+use rand::Rng;
+
+/// Trips shorter than this many seconds are not generated (they would be walked).
+pub const MIN_TRIP_S: i64 = 60;
+
+/// Gravity model parameters: `P(o, d) ∝ P_o · A_d · exp(−tt(o, d) / scale)` for `tt(o, d) ≥ MIN_TRIP_S`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gravity {
+    /// Decay scale in seconds.
+    pub scale_s: f64,
+}
+
+impl Default for Gravity {
+    fn default() -> Self {
+        Gravity { scale_s: 600.0 }
+    }
+}
+
+/// A demand model on a network.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DemandModel {
+    /// Origin and destination uniform over the nodes (through nodes for networks with zones).
+    Uniform,
+    /// Drawn from an OD matrix in proportion to its cells.
+    Od(OdMatrix),
+    /// A gravity model: origins spread over the area, destinations concentrated on a business
+    /// district in the south centre (a morning peak), with distance decay.
+    Gravity(Gravity),
+}
+
+/// A sampler of OD pairs: cumulative weights over candidate pairs, `O(log pairs)` per draw.
+#[derive(Clone, Debug)]
+pub struct OdSampler {
+    pairs: Vec<(NodeId, NodeId)>,
+    cumulative: Vec<f64>,
+    origin_nodes: Vec<NodeId>,
+    origin_cumulative: Vec<f64>,
+}
+
+impl OdSampler {
+    /// Builds the sampler for `model`. Only pairs with a path and a direct time of at least
+    /// [`MIN_TRIP_S`] are kept.
+    ///
+    /// # Errors
+    /// When no pair qualifies.
+    pub fn new(net: &RoadNetwork, tt: &TravelTimes, model: &DemandModel) -> Result<Self, Error> {
+        let ok = |o: NodeId, d: NodeId| o != d && tt.tt(o, d).is_some_and(|t| t >= MIN_TRIP_S);
+        let mut weighted: Vec<((NodeId, NodeId), f64)> = Vec::new();
+        match model {
+            DemandModel::Uniform => {
+                let nodes: Vec<NodeId> = net.nodes().filter(|(_, n)| n.through).map(|(i, _)| i).collect();
+                for &o in &nodes {
+                    for &d in &nodes {
+                        if ok(o, d) {
+                            weighted.push(((o, d), 1.0));
+                        }
+                    }
+                }
+            }
+            DemandModel::Od(m) => {
+                for &(o, d, w) in &m.cells {
+                    if w > 0.0 && w.is_finite() && ok(o, d) {
+                        weighted.push(((o, d), w));
+                    }
+                }
+            }
+            DemandModel::Gravity(g) => {
+                let (x0, y0, x1, y1) = net.bounds().unwrap_or((0.0, 0.0, 0.0, 0.0));
+                let (w, h) = ((x1 - x0).max(1.0), (y1 - y0).max(1.0));
+                let (cx, cy) = (x0 + 0.5 * w, y0 + 0.15 * h);
+                let sigma2 = 2.0 * (0.2 * w.max(h)).powi(2);
+                let attraction = |n: NodeId| {
+                    let p = net.node(n);
+                    1.0 + 6.0 * (-((p.x - cx).powi(2) + (p.y - cy).powi(2)) / sigma2).exp()
+                };
+                let nodes: Vec<NodeId> = net.nodes().filter(|(_, n)| n.through).map(|(i, _)| i).collect();
+                for &o in &nodes {
+                    for &d in &nodes {
+                        if ok(o, d) {
+                            let t = tt.tt(o, d).unwrap_or(0) as f64;
+                            weighted.push(((o, d), attraction(d) * (-t / g.scale_s).exp()));
+                        }
+                    }
+                }
+            }
+        }
+        if weighted.is_empty() {
+            return Err(Error::invalid(
+                "demand",
+                format!("network '{}' has no origin–destination pair at least {MIN_TRIP_S} s apart", net.name()),
+            ));
+        }
+        let mut origin_weight = vec![0.0; net.node_count()];
+        for &((o, _), w) in &weighted {
+            origin_weight[o.index()] += w;
+        }
+        let (origin_nodes, origin_cumulative) =
+            cumulate(origin_weight.iter().enumerate().filter(|(_, &w)| w > 0.0).map(|(i, &w)| (NodeId(i as u32), w)));
+        let (pairs, cumulative) = cumulate(weighted.into_iter());
+        Ok(OdSampler { pairs, cumulative, origin_nodes, origin_cumulative })
+    }
+
+    /// Draws an OD pair.
+    pub fn pair(&self, rng: &mut impl Rng) -> (NodeId, NodeId) {
+        self.pairs[draw(&self.cumulative, rng)]
+    }
+
+    /// Draws a node in proportion to the demand that starts there (for placing vehicles).
+    pub fn origin(&self, rng: &mut impl Rng) -> NodeId {
+        self.origin_nodes[draw(&self.origin_cumulative, rng)]
+    }
+
+    /// Number of OD pairs with positive weight.
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+}
+
+fn cumulate<T>(items: impl Iterator<Item = (T, f64)>) -> (Vec<T>, Vec<f64>) {
+    let mut total = 0.0;
+    items
+        .map(|(x, w)| {
+            total += w;
+            (x, total)
+        })
+        .unzip()
+}
+
+fn draw(cumulative: &[f64], rng: &mut impl Rng) -> usize {
+    let total = *cumulative.last().expect("non-empty sampler");
+    let u = rng.gen::<f64>() * total;
+    cumulative.partition_point(|&c| c <= u).min(cumulative.len() - 1)
+}

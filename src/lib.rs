@@ -1,0 +1,41 @@
+//! # ridematch
+//!
+//! A toolkit for research on dynamic many-to-one ride matching: one shared vehicle, several riders,
+//! decisions every few seconds on a congested city network. Its centre is GMOMatch (Meshkani & Farooq);
+//! around it stand baselines, exact optima and an independent schedule checker.
+//!
+//! The layers: [`model`] (validated, immutable batch instances and solutions), [`network`] (road
+//! graphs, the travel-time oracle, generators, importers), [`routing`] (the one schedule checker),
+//! [`check`] (the independent solution checker), [`generate`] (seeded instance generators) and [`io`].
+//! Algorithms never read files or print.
+//!
+//! ```
+//! use ridematch::generate::{generate_batch, BatchConfig, DemandModel, OdSampler};
+//! use ridematch::network::{downtown, TravelTimes};
+//! use std::sync::Arc;
+//!
+//! let net = downtown();
+//! assert_eq!((net.node_count(), net.link_count()), (268, 839));
+//! let oracle = Arc::new(TravelTimes::free_flow(&net).unwrap());
+//! let sampler = OdSampler::new(&net, &oracle, &DemandModel::Uniform).unwrap();
+//! let cfg = BatchConfig { vehicles: 5, requests: 8, enroute: 0.6, ..BatchConfig::default() };
+//! let inst = generate_batch("downtown", &oracle, &sampler, &cfg).unwrap();
+//! assert_eq!(inst.pool().len(), 8);
+//!
+//! // The status quo (every vehicle keeps its plan, no pool request served) is a valid solution.
+//! let plans: Vec<_> = inst.vehicles().iter().map(|v| v.plan.clone()).collect();
+//! let sol = ridematch::check::solution_from_plans(
+//!     &inst, "status-quo", &plans, ridematch::routing::Holding::Own, Default::default()).unwrap();
+//! assert!(sol.verified);
+//! assert_eq!(sol.served_count, 0);
+//! ```
+
+pub mod check;
+mod error;
+pub mod generate;
+pub mod io;
+pub mod model;
+pub mod network;
+pub mod routing;
+
+pub use error::Error;

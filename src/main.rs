@@ -1,0 +1,203 @@
+//! The `ridematch` command line: parse, call the library, write files.
+
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+use ridematch::check::{check_solution, solution_from_plans};
+use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler};
+use ridematch::io::{load_instance, load_solution, write_json};
+use ridematch::model::Timing;
+use ridematch::network::{NetSpec, TravelTimes};
+use ridematch::routing::Holding;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "ridematch", version, about = "Dynamic many-to-one ride matching: GMOMatch, baselines, exact optima")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate instances.
+    #[command(subcommand)]
+    Generate(Generate),
+    /// Solve a batch instance and write the verified solution.
+    Solve(SolveArgs),
+    /// Re-verify a solution against its instance; exit 0 when it holds, 1 with the violations otherwise.
+    Check {
+        /// The instance file.
+        #[arg(long)]
+        instance: PathBuf,
+        /// The solution file.
+        #[arg(long)]
+        solution: PathBuf,
+    },
+    /// Describe a network: nodes, links, zones, reachability, demand.
+    Network {
+        /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
+        #[arg(long, default_value = "downtown")]
+        network: String,
+    },
+}
+
+#[derive(Subcommand)]
+enum Generate {
+    /// One batch (update time) with a pool of requests and a fleet.
+    Batch(BatchArgs),
+}
+
+#[derive(Args)]
+struct BatchArgs {
+    /// Fleet size.
+    #[arg(long)]
+    vehicles: usize,
+    /// Pool size (open requests).
+    #[arg(long)]
+    requests: usize,
+    /// Seats per vehicle.
+    #[arg(long, default_value_t = 4)]
+    capacity: u32,
+    /// Share of vehicles en route, carrying onboard and assigned passengers.
+    #[arg(long, default_value_t = 0.0)]
+    enroute: f64,
+    /// Flexibility f in minutes (q_r = e_r + f, l_r = e_r + H_r + f).
+    #[arg(long, default_value_t = 5.0)]
+    flexibility_min: f64,
+    /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
+    #[arg(long, default_value = "downtown")]
+    network: String,
+    /// Demand: auto (TNTP trips where present, gravity on downtown, else uniform), uniform, od, gravity.
+    #[arg(long, default_value = "auto")]
+    demand: String,
+    /// RNG seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output file (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct SolveArgs {
+    /// The instance file.
+    #[arg(long)]
+    instance: PathBuf,
+    /// The algorithm: status-quo (every vehicle keeps its plan; serves no pool request).
+    #[arg(long)]
+    algo: String,
+    /// Output file (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Generate(Generate::Batch(a)) => generate(a),
+        Command::Solve(a) => solve(a),
+        Command::Check { instance, solution } => {
+            let inst = load_instance(&instance)?;
+            let sol = load_solution(&solution)?;
+            let report = check_solution(&inst, &sol);
+            if report.ok() {
+                println!(
+                    "ok: {} vehicles, {} of {} pool requests served, total route duration {} s",
+                    inst.vehicles().len(),
+                    report.served.len(),
+                    inst.pool().len(),
+                    report.total_route_duration_s
+                );
+                Ok(ExitCode::SUCCESS)
+            } else {
+                eprintln!("{}: {} violation(s)", solution.display(), report.problems.len());
+                for p in &report.problems {
+                    eprintln!("  - {p}");
+                }
+                Ok(ExitCode::from(1))
+            }
+        }
+        Command::Network { network } => {
+            let loaded = NetSpec::parse(&network)?.load()?;
+            let net = &loaded.network;
+            let tt = TravelTimes::free_flow(net)?;
+            let zones = net.nodes().filter(|(_, n)| !n.through).count();
+            let bounds = net.bounds();
+            let json = serde_json::json!({
+                "network": network,
+                "nodes": net.node_count(),
+                "links": net.link_count(),
+                "zones": zones,
+                "unreachable_pairs": tt.unreachable_pairs(),
+                "od_cells": loaded.od.as_ref().map(|m| m.cells.len()),
+                "od_total_trips": loaded.od.as_ref().map(|m| m.total()),
+                "extent": bounds.map(|(a, b, c, d)| [c - a, d - b]),
+            });
+            println!("{}", serde_json::to_string_pretty(&json)?);
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
+    let spec = NetSpec::parse(&a.network)?;
+    let loaded = spec.load()?;
+    let oracle = Arc::new(TravelTimes::free_flow(&loaded.network)?);
+    let model = match (a.demand.as_str(), &spec, loaded.od) {
+        ("auto", _, Some(od)) | ("od", _, Some(od)) => DemandModel::Od(od),
+        ("od", _, None) => anyhow::bail!("--demand od: network '{}' has no OD matrix", a.network),
+        ("auto", NetSpec::Downtown, None) | ("gravity", _, _) => DemandModel::Gravity(Gravity::default()),
+        ("auto", _, None) | ("uniform", _, _) => DemandModel::Uniform,
+        (other, _, _) => anyhow::bail!("--demand: unknown model '{other}' (auto, uniform, od, gravity)"),
+    };
+    let sampler = OdSampler::new(&loaded.network, &oracle, &model)?;
+    let flexibility_s = ridematch::model::round_to_i64(a.flexibility_min * 60.0)
+        .filter(|&s| s >= 0)
+        .with_context(|| format!("--flexibility-min: {} is not a non-negative number of minutes", a.flexibility_min))?;
+    let cfg = BatchConfig {
+        vehicles: a.vehicles,
+        requests: a.requests,
+        capacity: a.capacity,
+        enroute: a.enroute,
+        flexibility_s,
+        seed: a.seed,
+        ..BatchConfig::default()
+    };
+    let inst = generate_batch(&a.network, &oracle, &sampler, &cfg)?;
+    emit(a.out.as_deref(), inst.file())
+}
+
+fn solve(a: SolveArgs) -> anyhow::Result<ExitCode> {
+    let inst = load_instance(&a.instance)?;
+    let start = Instant::now();
+    let plans: Vec<_> = match a.algo.as_str() {
+        "status-quo" => inst.vehicles().iter().map(|v| v.plan.clone()).collect(),
+        other => anyhow::bail!("--algo: unknown algorithm '{other}' (available: status-quo)"),
+    };
+    let elapsed = start.elapsed().as_secs_f64();
+    let timing = Timing { cost_s: 0.0, solution_s: elapsed, total_s: elapsed };
+    let sol = solution_from_plans(&inst, &a.algo, &plans, Holding::Own, timing)
+        .map_err(|v| anyhow::anyhow!("internal error: {} produced infeasible plans: {}", a.algo, v[0]))?;
+    emit(a.out.as_deref(), &sol)
+}
+
+fn emit<T: serde::Serialize>(out: Option<&std::path::Path>, value: &T) -> anyhow::Result<ExitCode> {
+    match out {
+        Some(path) => write_json(path, value)?,
+        None => println!("{}", serde_json::to_string_pretty(value)?),
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,43 @@
+//! Dense identifiers. Every entity lives in a `Vec` and its id is its position there.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+macro_rules! dense_id {
+    ($(#[$doc:meta])* $name:ident, $label:literal) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+        #[serde(transparent)]
+        pub struct $name(pub u32);
+
+        impl $name {
+            /// The position of the entity in its `Vec`.
+            #[inline]
+            pub fn index(self) -> usize {
+                self.0 as usize
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, concat!($label, " {}"), self.0)
+            }
+        }
+    };
+}
+
+dense_id!(
+    /// A request (rider group), `r` in the paper.
+    RequestId,
+    "request"
+);
+dense_id!(
+    /// A shared vehicle, `v` in the paper.
+    VehicleId,
+    "vehicle"
+);
+dense_id!(
+    /// A node (intersection) of the road network.
+    NodeId,
+    "node"
+);

@@ -1,0 +1,210 @@
+//! The travel-time and distance oracle: all-pairs shortest-path tables.
+
+use super::graph::RoadNetwork;
+use crate::model::{Metres, NodeId, Seconds};
+use crate::Error;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// The value [`TravelTimes::tt_or_inf`] returns for an unreachable pair: about 35,000 years, so any
+/// time window check fails, yet a sum of a million of them cannot overflow an `i64`.
+pub const UNREACHABLE: Seconds = 1 << 40;
+
+/// Largest network for which all-pairs tables are built (two `u32` tables of `n²` entries: 3.2 GB at
+/// this size).
+pub const MAX_ALL_PAIRS_NODES: usize = 20_000;
+
+const NONE: u32 = u32::MAX;
+
+/// Shortest-path travel times `tt(a, b)` and the lengths `dist(a, b)` of those paths, for every ordered
+/// pair of nodes.
+///
+/// Paths minimise time, then length (so ties resolve the same way on every run). A node that is not a
+/// through node (a TNTP zone) is never passed through: it can only start or end a path.
+///
+/// Building costs one Dijkstra per node, `O(n · m log n)`, spread over the available cores; memory is
+/// `8 n²` bytes. The tables are static: a congested state gets a new oracle from new link times.
+#[derive(Clone, Debug)]
+pub struct TravelTimes {
+    n: usize,
+    time: Vec<u32>,
+    dist: Vec<u32>,
+}
+
+impl TravelTimes {
+    /// All-pairs tables at free-flow link times.
+    pub fn free_flow(net: &RoadNetwork) -> Result<Self, Error> {
+        Self::build(net, &net.free_flow_times())
+    }
+
+    /// All-pairs tables with `link_times[i]` seconds on link `i` (see [`RoadNetwork::links`]).
+    ///
+    /// # Errors
+    /// A wrong-length or negative time vector, a network beyond [`MAX_ALL_PAIRS_NODES`], or a path whose
+    /// time or length exceeds `u32::MAX`.
+    pub fn build(net: &RoadNetwork, link_times: &[Seconds]) -> Result<Self, Error> {
+        let n = net.node_count();
+        if link_times.len() != net.link_count() {
+            return Err(Error::invalid(
+                "link_times",
+                format!("{} link times for {} links", link_times.len(), net.link_count()),
+            ));
+        }
+        if n > MAX_ALL_PAIRS_NODES {
+            return Err(Error::invalid(
+                "network",
+                format!("{n} nodes: all-pairs tables are limited to {MAX_ALL_PAIRS_NODES} nodes"),
+            ));
+        }
+        let csr = Csr::new(net, link_times)?;
+        let mut time = vec![NONE; n * n];
+        let mut dist = vec![NONE; n * n];
+        let threads = std::thread::available_parallelism().map_or(1, |p| p.get()).min(n.max(1));
+        let rows_per = n.div_ceil(threads.max(1)).max(1);
+        let results: Vec<Result<(), Error>> = std::thread::scope(|s| {
+            let handles: Vec<_> = time
+                .chunks_mut(rows_per * n.max(1))
+                .zip(dist.chunks_mut(rows_per * n.max(1)))
+                .enumerate()
+                .map(|(chunk, (tchunk, dchunk))| {
+                    let csr = &csr;
+                    s.spawn(move || {
+                        let mut heap = BinaryHeap::new();
+                        for (k, (trow, drow)) in tchunk.chunks_mut(n).zip(dchunk.chunks_mut(n)).enumerate() {
+                            csr.dijkstra(chunk * rows_per + k, trow, drow, &mut heap)?;
+                        }
+                        Ok(())
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().expect("Dijkstra worker panicked")).collect()
+        });
+        results.into_iter().collect::<Result<(), Error>>()?;
+        Ok(TravelTimes { n, time, dist })
+    }
+
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.n
+    }
+
+    /// Shortest travel time from `a` to `b`; `None` when `b` cannot be reached from `a`.
+    #[inline]
+    pub fn tt(&self, a: NodeId, b: NodeId) -> Option<Seconds> {
+        let t = self.time[a.index() * self.n + b.index()];
+        (t != NONE).then_some(t as Seconds)
+    }
+
+    /// Shortest travel time, or [`UNREACHABLE`] when there is no path. For hot loops whose time-window
+    /// checks reject the unreachable case by themselves.
+    #[inline]
+    pub fn tt_or_inf(&self, a: NodeId, b: NodeId) -> Seconds {
+        let t = self.time[a.index() * self.n + b.index()];
+        if t == NONE {
+            UNREACHABLE
+        } else {
+            t as Seconds
+        }
+    }
+
+    /// Length in metres of the time-shortest path from `a` to `b`; `None` when unreachable.
+    #[inline]
+    pub fn dist(&self, a: NodeId, b: NodeId) -> Option<Metres> {
+        let d = self.dist[a.index() * self.n + b.index()];
+        (d != NONE).then_some(d as Metres)
+    }
+
+    /// Number of ordered pairs `(a, b)`, `a ≠ b`, with no path.
+    pub fn unreachable_pairs(&self) -> usize {
+        self.time.iter().filter(|&&t| t == NONE).count()
+    }
+}
+
+/// Forward adjacency in compressed sparse rows, with the through flag per node.
+struct Csr {
+    start: Vec<usize>,
+    head: Vec<u32>,
+    time: Vec<u32>,
+    len: Vec<u32>,
+    through: Vec<bool>,
+}
+
+impl Csr {
+    fn new(net: &RoadNetwork, link_times: &[Seconds]) -> Result<Self, Error> {
+        let n = net.node_count();
+        let mut edges: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(net.link_count());
+        for (i, from, to, link) in net.links() {
+            let t = link_times[i];
+            let t = u32::try_from(t).map_err(|_| {
+                Error::invalid(format!("link_times[{i}]"), format!("time {t} s is negative or too large"))
+            })?;
+            let l = u32::try_from(link.length_m).map_err(|_| {
+                Error::invalid(format!("link {i}"), format!("length {} m is negative or too large", link.length_m))
+            })?;
+            edges.push((from.0, to.0, t, l));
+        }
+        // Sorting makes the scan order, and so the tie-breaking among equal (time, length) paths,
+        // independent of the order links were added.
+        edges.sort_unstable();
+        let mut start = vec![0usize; n + 1];
+        for e in &edges {
+            start[e.0 as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        Ok(Csr {
+            start,
+            head: edges.iter().map(|e| e.1).collect(),
+            time: edges.iter().map(|e| e.2).collect(),
+            len: edges.iter().map(|e| e.3).collect(),
+            through: net.nodes().map(|(_, node)| node.through).collect(),
+        })
+    }
+
+    /// Dijkstra from `source` on `(time, length)` in lexicographic order.
+    fn dijkstra(
+        &self,
+        source: usize,
+        time: &mut [u32],
+        dist: &mut [u32],
+        heap: &mut BinaryHeap<Reverse<(u64, u32)>>,
+    ) -> Result<(), Error> {
+        // Time and length packed into one key: time in the high 32 bits.
+        let mut key = vec![u64::MAX; time.len()];
+        heap.clear();
+        key[source] = 0;
+        heap.push(Reverse((0, source as u32)));
+        while let Some(Reverse((k, u))) = heap.pop() {
+            let u = u as usize;
+            if k != key[u] {
+                continue;
+            }
+            time[u] = (k >> 32) as u32;
+            dist[u] = (k & 0xFFFF_FFFF) as u32;
+            if u != source && !self.through[u] {
+                continue;
+            }
+            for e in self.start[u]..self.start[u + 1] {
+                let v = self.head[e] as usize;
+                let t = (k >> 32) + self.time[e] as u64;
+                let l = (k & 0xFFFF_FFFF) + self.len[e] as u64;
+                if t >= NONE as u64 || l >= NONE as u64 {
+                    if key[v] == u64::MAX {
+                        return Err(Error::invalid(
+                            "network",
+                            format!("the path from node {source} to node {v} exceeds {} s or {} m", NONE - 1, NONE - 1),
+                        ));
+                    }
+                    continue;
+                }
+                let nk = (t << 32) | l;
+                if nk < key[v] {
+                    key[v] = nk;
+                    heap.push(Reverse((nk, v as u32)));
+                }
+            }
+        }
+        Ok(())
+    }
+}

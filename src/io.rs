@@ -28,12 +28,27 @@ pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T, Err
         let inner = e.into_inner();
         Error::Document {
             path: path.into(),
-            field: if field == "." { "(document)".into() } else { field },
-            msg: format!("{inner}"),
+            // `?` is serde_path_to_error's "position unknown" (e.g. a syntax error between fields).
+            field: if field == "." || field == "?" { "(document)".into() } else { field },
+            msg: format!("{inner}{}", non_number_hint(text, &inner)),
         }
     })?;
     de.end().map_err(|e| Error::Document { path: path.into(), field: "(document)".into(), msg: e.to_string() })?;
     Ok(value)
+}
+
+/// A hint when a syntax error sits on `NaN` or `Infinity`, which JSON does not have.
+fn non_number_hint(text: &str, e: &serde_json::Error) -> &'static str {
+    if !e.is_syntax() || e.line() == 0 || e.column() == 0 {
+        return "";
+    }
+    let rest = text.lines().nth(e.line() - 1).and_then(|l| l.get(e.column() - 1..)).unwrap_or("");
+    let rest = rest.trim_start_matches(['-', '+']);
+    if ["NaN", "nan", "Infinity", "inf"].iter().any(|w| rest.starts_with(w)) {
+        " (JSON has no NaN or infinity: write a finite number)"
+    } else {
+        ""
+    }
 }
 
 /// Writes `value` as pretty JSON with a final newline, atomically.

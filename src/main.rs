@@ -53,19 +53,19 @@ enum Generate {
 #[derive(Args)]
 struct BatchArgs {
     /// Fleet size.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     vehicles: usize,
     /// Pool size (open requests).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     requests: usize,
     /// Seats per vehicle.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 4)]
     capacity: u32,
     /// Share of vehicles en route, carrying onboard and assigned passengers.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     enroute: f64,
     /// Flexibility f in minutes (q_r = e_r + f, l_r = e_r + H_r + f).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 5.0)]
     flexibility_min: f64,
     /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
     #[arg(long, default_value = "downtown")]
@@ -74,7 +74,7 @@ struct BatchArgs {
     #[arg(long, default_value = "auto")]
     demand: String,
     /// RNG seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     seed: u64,
     /// Output file (default: standard output).
     #[arg(long)]
@@ -99,10 +99,24 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_chain(&e));
             ExitCode::from(2)
         }
     }
+}
+
+/// The error and its causes, joined by `: `, leaving out a cause whose text the message already holds
+/// (the library's errors print their source themselves).
+fn error_chain(e: &anyhow::Error) -> String {
+    let mut msg = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !msg.contains(&cause) {
+            msg.push_str(": ");
+            msg.push_str(&cause);
+        }
+    }
+    msg
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {

@@ -103,7 +103,7 @@ impl Instance {
             let mut nodes_ok = true;
             for (name, n) in [("origin", r.origin), ("destination", r.destination)] {
                 if n.index() >= n_nodes {
-                    bad(format!("{who}.{name}"), format!("unknown node {} (the network has {n_nodes})", n.0));
+                    bad(format!("{who}.{name}"), format!("unknown node {} (the network has {n_nodes} nodes)", n.0));
                     nodes_ok = false;
                 }
             }
@@ -147,7 +147,7 @@ impl Instance {
                 bad(format!("{who}.capacity"), "must be at least 1".into());
             }
             if v.anchor.index() >= n_nodes {
-                bad(format!("{who}.anchor"), format!("unknown node {} (the network has {n_nodes})", v.anchor.0));
+                bad(format!("{who}.anchor"), format!("unknown node {} (the network has {n_nodes} nodes)", v.anchor.0));
             }
             if !time_ok(v.anchor_time) {
                 bad(format!("{who}.anchor_time"), format!("{} is beyond ±{MAX_ABS_TIME} s", v.anchor_time));

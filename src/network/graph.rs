@@ -49,7 +49,8 @@ impl Link {
     /// BPR travel time in seconds for a flow of `flow_vph` vehicles per hour, rounded to the nearest
     /// second. Returns the free-flow time where capacity is unknown or the flow is not positive.
     pub fn bpr_time(&self, flow_vph: f64) -> Seconds {
-        if !(flow_vph > 0.0) || !(self.capacity_vph > 0.0) || !self.capacity_vph.is_finite() {
+        let usable = flow_vph > 0.0 && self.capacity_vph > 0.0 && self.capacity_vph.is_finite();
+        if !usable {
             return self.free_flow_s;
         }
         let factor = 1.0 + self.bpr_b * (flow_vph / self.capacity_vph).powf(self.bpr_power);

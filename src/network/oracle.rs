@@ -6,9 +6,10 @@ use crate::Error;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-/// The value [`TravelTimes::tt_or_inf`] returns for an unreachable pair: about 35,000 years, so any
-/// time window check fails, yet a sum of a million of them cannot overflow an `i64`.
-pub const UNREACHABLE: Seconds = 1 << 40;
+/// The value [`TravelTimes::tt_or_inf`] returns for an unreachable pair: about 36 million years, over
+/// a thousand times any time an instance may hold ([`crate::model::MAX_ABS_TIME`]), so any time-window
+/// check fails, yet a sum of thousands of them cannot overflow an `i64`.
+pub const UNREACHABLE: Seconds = 1 << 50;
 
 /// Largest network for which all-pairs tables are built (two `u32` tables of `n²` entries: 3.2 GB at
 /// this size).
@@ -29,6 +30,7 @@ pub struct TravelTimes {
     n: usize,
     time: Vec<u32>,
     dist: Vec<u32>,
+    triangle: bool,
 }
 
 impl TravelTimes {
@@ -80,7 +82,9 @@ impl TravelTimes {
             handles.into_iter().map(|h| h.join().expect("Dijkstra worker panicked")).collect()
         });
         results.into_iter().collect::<Result<(), Error>>()?;
-        Ok(TravelTimes { n, time, dist })
+        let zones: Vec<usize> = net.nodes().filter(|(_, node)| !node.through).map(|(i, _)| i.index()).collect();
+        let triangle = triangle_through(n, &time, &zones);
+        Ok(TravelTimes { n, time, dist, triangle })
     }
 
     /// Number of nodes.
@@ -114,10 +118,34 @@ impl TravelTimes {
         (d != NONE).then_some(d as Metres)
     }
 
+    /// Whether `tt(a, c) ≤ tt(a, b) + tt(b, c)` for all nodes. Exact shortest paths satisfy it when every
+    /// node is a through node; with zones (non-through nodes) it can fail, because a path may not pass
+    /// through a zone that a vehicle with a stop there does visit. The build checks the zone
+    /// intermediates exactly (`O(zones · n²)`). Pruning rules that rely on the inequality (early exits,
+    /// look-ahead, downward closure) are only applied where this is `true`.
+    pub fn triangle_inequality(&self) -> bool {
+        self.triangle
+    }
+
     /// Number of ordered pairs `(a, b)`, `a ≠ b`, with no path.
     pub fn unreachable_pairs(&self) -> usize {
         self.time.iter().filter(|&&t| t == NONE).count()
     }
+}
+
+/// Checks `tt(a, c) ≤ tt(a, b) + tt(b, c)` for every zone `b` (through intermediates satisfy it by
+/// construction: the concatenated path is itself allowed). Unreachable counts as infinite.
+fn triangle_through(n: usize, time: &[u32], zones: &[usize]) -> bool {
+    zones.iter().all(|&b| {
+        (0..n).all(|a| {
+            let ab = time[a * n + b];
+            ab == NONE
+                || (0..n).all(|c| {
+                    let bc = time[b * n + c];
+                    bc == NONE || u64::from(time[a * n + c]) <= u64::from(ab) + u64::from(bc)
+                })
+        })
+    })
 }
 
 /// Forward adjacency in compressed sparse rows, with the through flag per node.

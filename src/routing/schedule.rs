@@ -131,7 +131,13 @@ pub fn check_plan(inst: &Instance, v: VehicleId, stops: &[Stop], holding: Holdin
     let mut violate = |stop: Option<usize>, request: Option<RequestId>, constraint, by, detail: String| {
         violations.push(Violation { vehicle: v, stop, request, constraint, by, detail });
     };
-    // Per-request state for the requests this plan touches: 0 none, 1 picked, 2 dropped.
+    // Per-request flags for the requests this plan touches: PICKED (a valid pickup), DROPPED (a drop-off
+    // stop, valid or not), ABOARD (picked up here and not yet dropped off). Kept apart so that a
+    // drop-off before the pickup is a precedence fault and the later pickup a missing drop-off, not a
+    // "second pickup".
+    const PICKED: u8 = 1;
+    const DROPPED: u8 = 2;
+    const ABOARD: u8 = 4;
     let mut state: Vec<(RequestId, u8)> = Vec::with_capacity(stops.len());
     let find = |state: &Vec<(RequestId, u8)>, r: RequestId| state.iter().position(|&(q, _)| q == r);
 
@@ -185,10 +191,13 @@ pub fn check_plan(inst: &Instance, v: VehicleId, stops: &[Stop], holding: Holdin
             StopKind::Pickup => {
                 if own_onboard {
                     violate(Some(k), Some(r), Constraint::PickupOfOnboard, 0, String::new());
-                } else if pos.is_some() {
+                } else if pos.is_some_and(|p| state[p].1 & PICKED != 0) {
                     violate(Some(k), Some(r), Constraint::DuplicateStop, 0, "second pickup".into());
                 } else {
-                    state.push((r, 1));
+                    match pos {
+                        Some(p) => state[p].1 |= PICKED | ABOARD,
+                        None => state.push((r, PICKED | ABOARD)),
+                    }
                     t = t.max(req.earliest_departure);
                     if timed && t > req.latest_departure {
                         violate(
@@ -213,20 +222,21 @@ pub fn check_plan(inst: &Instance, v: VehicleId, stops: &[Stop], holding: Holdin
             }
             StopKind::Dropoff => {
                 let ok = match pos {
-                    Some(p) if state[p].1 == 1 => {
-                        state[p].1 = 2;
-                        true
-                    }
-                    Some(_) => {
+                    Some(p) if state[p].1 & DROPPED != 0 => {
                         violate(Some(k), Some(r), Constraint::DuplicateStop, 0, "second drop-off".into());
                         false
                     }
-                    None if own_onboard => {
-                        state.push((r, 2));
+                    Some(p) if state[p].1 & ABOARD != 0 => {
+                        state[p].1 = (state[p].1 | DROPPED) & !ABOARD;
                         true
                     }
-                    None => {
-                        state.push((r, 2));
+                    None if own_onboard => {
+                        state.push((r, DROPPED));
+                        true
+                    }
+                    // (An entry without DROPPED is ABOARD, so only a request new to this plan is left.)
+                    _ => {
+                        state.push((r, DROPPED));
                         violate(
                             Some(k),
                             Some(r),
@@ -256,7 +266,7 @@ pub fn check_plan(inst: &Instance, v: VehicleId, stops: &[Stop], holding: Holdin
         t += inst.dwell();
     }
     for &(r, s) in &state {
-        if s == 1 {
+        if s & ABOARD != 0 {
             violate(None, Some(r), Constraint::MissingDropoff, 0, "picked up but never dropped off".into());
         }
     }

@@ -1,0 +1,373 @@
+//! Bad input (issue 2, "Bad input"; SPEC §8): one test per class, through the library loaders and the
+//! CLI. Each must give a message naming the file, the field or line, and the problem; a non-zero exit;
+//! never a panic; and no output file when `--out` was given.
+//!
+//! Every instance fixture in `tests/fixtures/bad/` is `valid.json` (grid:3x3, 20 s per link, so
+//! `tt(a, b)` = 20 s × the Manhattan distance) with exactly one defect, named by the file.
+
+use ridematch::io::{load_instance, load_solution};
+use ridematch::network::NetSpec;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bad(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad").join(name)
+}
+
+fn cli_fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/cli").join(name)
+}
+
+/// Runs the binary, expecting failure: returns (exit code, stderr).
+fn fails(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_ridematch")).args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{args:?} succeeded; stdout: {}", String::from_utf8_lossy(&out.stdout));
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    assert!(out.stdout.is_empty(), "{args:?} wrote to stdout on failure: {}", String::from_utf8_lossy(&out.stdout));
+    (out.status.code().expect("exited, not killed"), stderr)
+}
+
+fn assert_mentions(msg: &str, fragments: &[&str]) {
+    for f in fragments {
+        assert!(msg.contains(f), "message lacks {f:?}:\n{msg}");
+    }
+}
+
+/// A CLI command given `--out OUT` in a fresh folder fails with every fragment in its message and leaves
+/// the folder empty (no output, no temporary file).
+fn fails_without_output(args: &[&str], fragments: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.json");
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--out", out.to_str().unwrap()]);
+    let (code, stderr) = fails(&all);
+    assert_eq!(code, 2, "errors exit 2 (1 is reserved for a solution that fails `check`): {stderr}");
+    assert_mentions(&stderr, fragments);
+    assert!(!out.exists(), "{args:?} failed but wrote {}", out.display());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "{args:?} left files behind");
+    stderr
+}
+
+/// The instance fixture `name` is rejected by `load_instance`, by `solve` and by `check`, each message
+/// naming the file and holding every fragment.
+fn rejects_instance(name: &str, fragments: &[&str]) {
+    let path = bad(name);
+    let p = path.to_str().unwrap();
+    let e = load_instance(&path).err().unwrap_or_else(|| panic!("{name} was accepted"));
+    let msg = e.to_string();
+    assert_mentions(&msg, &[p]);
+    assert_mentions(&msg, fragments);
+    let stderr = fails_without_output(&["solve", "--instance", p, "--algo", "status-quo"], fragments);
+    assert_mentions(&stderr, &[p]);
+    // The message is said once, not repeated by the error chain.
+    assert_eq!(stderr.matches(fragments[0]).count(), 1, "repeated message: {stderr}");
+    let sol = cli_fixture("solution.json");
+    let (code, stderr) = fails(&["check", "--instance", p, "--solution", sol.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert_mentions(&stderr, &[p]);
+    assert_mentions(&stderr, fragments);
+}
+
+#[test]
+fn the_base_fixture_is_valid() {
+    // So that each bad fixture fails for its own defect only.
+    let inst = load_instance(&bad("valid.json")).unwrap();
+    assert_eq!((inst.requests().len(), inst.vehicles().len(), inst.pool().len()), (3, 2, 2));
+    let out = Command::new(env!("CARGO_BIN_EXE_ridematch"))
+        .args(["solve", "--instance", bad("valid.json").to_str().unwrap(), "--algo", "status-quo"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+// --- Malformed documents: serde errors carry the field path, line and column. ----------------------
+
+#[test]
+fn malformed_json_names_line_and_column() {
+    // syntax.json lacks the comma after `"now": 1000` on line 5; the parser notices at line 6 column 3.
+    rejects_instance("syntax.json", &["expected `,` or `}` at line 6 column 3"]);
+}
+
+#[test]
+fn wrong_type_names_the_field() {
+    rejects_instance(
+        "wrong_type.json",
+        &["vehicles[0].capacity", "invalid type: string \"four\", expected u32", "line 42"],
+    );
+}
+
+#[test]
+fn missing_field_is_named() {
+    rejects_instance("missing_field.json", &["missing field `latest_arrival`", "requests[1]"]);
+}
+
+#[test]
+fn unknown_field_is_named() {
+    rejects_instance("unknown_field.json", &["unknown field `colour`", "vehicles[1].colour"]);
+}
+
+#[test]
+fn nan_is_not_a_number() {
+    rejects_instance("nan.json", &["JSON has no NaN", "now", "line 5 column 10"]);
+}
+
+#[test]
+fn negative_capacity_is_rejected() {
+    rejects_instance("negative_capacity.json", &["invalid value: integer `-1`, expected u32", "vehicles[0].capacity"]);
+}
+
+#[test]
+fn negative_pax_is_rejected() {
+    rejects_instance("negative_pax.json", &["invalid value: integer `-1`, expected u32", "requests[1].pax"]);
+}
+
+#[test]
+fn negative_dwell_is_rejected() {
+    rejects_instance("negative_dwell.json", &["dwell_s: -5 s must be between 0 and 86400"]);
+}
+
+#[test]
+fn float_time_that_would_overflow_is_rejected() {
+    rejects_instance("overflow_float.json", &["floating point `1e+30`, expected i64", "vehicles[1].anchor_time"]);
+}
+
+#[test]
+fn integer_time_beyond_i64_is_rejected() {
+    // 99999999999999999999 > i64::MAX: serde_json reads it as a float, which an i64 field refuses.
+    rejects_instance("overflow_integer.json", &["expected i64", "requests[1].latest_arrival", "line 25"]);
+}
+
+#[test]
+fn time_beyond_the_accepted_range_is_rejected() {
+    // 9e18 fits an i64 but is beyond MAX_ABS_TIME (1e12 s), where sums of times could overflow.
+    rejects_instance(
+        "beyond_max_time.json",
+        &["requests[0] (request 0).latest_arrival: 9000000000000000000 is beyond ±1000000000000 s"],
+    );
+}
+
+// --- Semantic faults: Instance::new names the entity, the field and the value. -------------------
+
+#[test]
+fn latest_departure_before_earliest_is_rejected() {
+    rejects_instance("q_before_e.json", &["requests[0] (request 0).latest_departure: q_r = 980 is before e_r = 990"]);
+}
+
+#[test]
+fn latest_arrival_before_direct_arrival_is_rejected() {
+    // r0 goes from node 0 to node 8 of grid:3x3: 4 links, H = 80 s.
+    rejects_instance(
+        "l_before_e_plus_h.json",
+        &["requests[0] (request 0).latest_arrival: l_r = 1060 is before e_r + H_r = 990 + 80 = 1070"],
+    );
+}
+
+#[test]
+fn unknown_node_is_rejected() {
+    rejects_instance(
+        "unknown_node.json",
+        &["requests[1] (request 1).destination: unknown node 9 (the network has 9 nodes)"],
+    );
+}
+
+#[test]
+fn capacity_zero_is_rejected() {
+    rejects_instance("capacity_zero.json", &["vehicles[0] (vehicle 0).capacity: must be at least 1"]);
+}
+
+#[test]
+fn duplicate_id_is_rejected() {
+    rejects_instance("duplicate_id.json", &["requests[1] (request 0): id 0 must equal its position 1"]);
+}
+
+#[test]
+fn non_dense_id_is_rejected() {
+    rejects_instance("non_dense_id.json", &["vehicles[1] (vehicle 3): id 3 must equal its position 1"]);
+}
+
+#[test]
+fn onboard_load_over_capacity_is_rejected() {
+    rejects_instance(
+        "onboard_over_capacity.json",
+        &["vehicles[1] (vehicle 1).onboard: 2 passengers on board exceed capacity 1"],
+    );
+}
+
+#[test]
+fn infeasible_existing_plan_is_rejected() {
+    // Vehicle 1 is at node 4 at 1005; r2's destination, node 8, is 40 s away: 1045 > l = 1030.
+    rejects_instance(
+        "infeasible_plan.json",
+        &["vehicles[1].plan: vehicle 1, stop 0, request 2: z2 latest arrival broken by 15 s"],
+    );
+}
+
+#[test]
+fn request_held_by_two_vehicles_is_rejected() {
+    rejects_instance("held_twice.json", &["vehicles[1] (vehicle 1).onboard: request 2 is already held by vehicle 0"]);
+}
+
+#[test]
+fn anchor_time_before_now_is_rejected() {
+    rejects_instance("anchor_before_now.json", &["vehicles[0] (vehicle 0).anchor_time: 999 is before now = 1000"]);
+}
+
+// --- Networks. ------------------------------------------------------------------------------------
+
+#[test]
+fn bad_net_spec_in_an_instance_is_rejected() {
+    rejects_instance("net_grid_0x3.json", &["network 'grid:0x3': rows and columns must be at least 1"]);
+    rejects_instance("net_grid_ax3.json", &["network 'grid:ax3': rows 'a' is not a whole number"]);
+    rejects_instance("net_foo.json", &["network 'foo': expected downtown, grid:ROWSxCOLS or tntp:DIR"]);
+}
+
+#[test]
+fn bad_net_spec_on_the_command_line_is_rejected() {
+    for (net, problem) in [
+        ("grid:0x3", "rows and columns must be at least 1"),
+        ("grid:3x0", "rows and columns must be at least 1"),
+        ("grid:ax3", "rows 'a' is not a whole number"),
+        ("grid:3", "a grid is written grid:ROWSxCOLS"),
+        ("grid:99999x99999", "at most 20000 nodes"),
+        ("foo", "expected downtown, grid:ROWSxCOLS or tntp:DIR"),
+        ("tntp:", "tntp: needs a folder"),
+    ] {
+        let label = format!("network '{net}'");
+        fails_without_output(
+            &["generate", "batch", "--vehicles", "2", "--requests", "2", "--network", net],
+            &[label.as_str(), problem],
+        );
+        let (code, stderr) = fails(&["network", "--network", net]);
+        assert_eq!(code, 2);
+        assert_mentions(&stderr, &[label.as_str(), problem]);
+    }
+}
+
+#[test]
+fn tntp_folder_without_a_net_file_is_rejected() {
+    // The importer (src/network/tntp.rs) is written elsewhere; whatever it says must name the folder.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("Town_trips.tntp"), "<NUMBER OF ZONES> 1\n<TOTAL OD FLOW> 0\n<END OF METADATA>\n")
+        .unwrap();
+    let d = dir.path().to_str().unwrap();
+    let spec = format!("tntp:{d}");
+    let e = NetSpec::parse(&spec).unwrap().load().expect_err("no net file, no network");
+    assert_mentions(&e.to_string(), &[d]);
+    let (code, stderr) = fails(&["network", "--network", &spec]);
+    assert_eq!(code, 2);
+    assert_mentions(&stderr, &[d]);
+    fails_without_output(&["generate", "batch", "--vehicles", "2", "--requests", "2", "--network", &spec], &[d]);
+}
+
+#[test]
+fn network_without_long_enough_trips_is_rejected() {
+    // grid:2x2: every trip is at most 2 links (40 s), under MIN_TRIP_S = 60 s.
+    fails_without_output(
+        &["generate", "batch", "--vehicles", "2", "--requests", "2", "--network", "grid:2x2"],
+        &["grid:2x2", "no origin–destination pair at least 60 s apart"],
+    );
+}
+
+// --- Command-line values. -------------------------------------------------------------------------
+
+#[test]
+fn bad_generator_values_are_rejected() {
+    let batch = ["generate", "batch", "--vehicles", "3", "--requests", "3", "--network", "grid:4x4"];
+    for (extra, fragments) in [
+        (&["--enroute", "2"][..], &["--enroute: 2 must be a fraction in [0, 1]"][..]),
+        (&["--enroute", "-0.5"], &["--enroute: -0.5 must be a fraction in [0, 1]"]),
+        (&["--enroute", "NaN"], &["--enroute: NaN must be a fraction in [0, 1]"]),
+        (&["--capacity", "0"], &["--capacity: 0 must be between 1 and 1000"]),
+        (&["--capacity", "-1"], &["'-1'", "--capacity"]),
+        (&["--flexibility-min", "-1"], &["--flexibility-min: -1 is not a non-negative number of minutes"]),
+        (&["--flexibility-min=-1"], &["--flexibility-min: -1 is not a non-negative number of minutes"]),
+        (&["--flexibility-min", "NaN"], &["--flexibility-min: NaN is not a non-negative number of minutes"]),
+        (&["--flexibility-min", "1e300"], &["--flexibility-min"]),
+        (&["--seed", "x"], &["'x'", "--seed"]),
+        (&["--demand", "psychic"], &["--demand: unknown model 'psychic'"]),
+        (&["--demand", "od"], &["--demand od: network 'grid:4x4' has no OD matrix"]),
+    ] {
+        let mut args = batch.to_vec();
+        args.extend_from_slice(extra);
+        fails_without_output(&args, fragments);
+    }
+    // The fleet size: zero, negative, not a number.
+    for (v, fragment) in [("0", "--vehicles: 0 must be between 1"), ("-3", "'-3'"), ("many", "'many'")] {
+        let args = ["generate", "batch", "--vehicles", v, "--requests", "3", "--network", "grid:4x4"];
+        let stderr = fails_without_output(&args, &[fragment]);
+        assert_mentions(&stderr, &["--vehicles"]);
+    }
+}
+
+#[test]
+fn unknown_algorithm_is_rejected() {
+    let p = bad("valid.json");
+    fails_without_output(
+        &["solve", "--instance", p.to_str().unwrap(), "--algo", "oracle"],
+        &["--algo: unknown algorithm 'oracle'"],
+    );
+}
+
+// --- Files. ---------------------------------------------------------------------------------------
+
+#[test]
+fn missing_instance_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nowhere.json");
+    let m = missing.to_str().unwrap();
+    let e = load_instance(&missing).err().unwrap().to_string();
+    assert_mentions(&e, &[m, "No such file"]);
+    let stderr = fails_without_output(&["solve", "--instance", m, "--algo", "status-quo"], &[m, "No such file"]);
+    assert_eq!(stderr.matches("No such file").count(), 1, "repeated message: {stderr}");
+}
+
+#[test]
+fn unwritable_output_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("no-such-folder").join("out.json");
+    let p = bad("valid.json");
+    let (code, stderr) =
+        fails(&["solve", "--instance", p.to_str().unwrap(), "--algo", "status-quo", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert_mentions(&stderr, &["no-such-folder"]);
+    assert!(!out.exists());
+}
+
+#[test]
+fn malformed_solution_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = bad("valid.json");
+    let good = std::fs::read_to_string(cli_fixture("solution.json")).unwrap();
+    for (name, text, fragments) in [
+        ("syntax.json", good.replacen("\"served\": [", "\"served\": [[", 1), &["line"][..]),
+        (
+            "type.json",
+            good.replacen("\"served_count\": 1", "\"served_count\": \"one\"", 1),
+            &["served_count", "invalid type"],
+        ),
+        (
+            "negative.json",
+            good.replacen("\"served_count\": 1", "\"served_count\": -1", 1),
+            &["served_count", "integer `-1`"],
+        ),
+        (
+            "kind.json",
+            good.replacen("\"pickup\"", "\"board\"", 1),
+            &["vehicles[0].stops[0].kind", "unknown variant `board`"],
+        ),
+        ("nan.json", good.replacen("\"cost_s\": 0.0", "\"cost_s\": NaN", 1), &["JSON has no NaN"]),
+        ("missing.json", good.replacen("\"algorithm\": \"hand\",", "", 1), &["missing field `algorithm`"]),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let p = path.to_str().unwrap();
+        let e = load_solution(&path).err().unwrap_or_else(|| panic!("{name} was accepted")).to_string();
+        assert_mentions(&e, &[p]);
+        assert_mentions(&e, fragments);
+        let (code, stderr) = fails(&["check", "--instance", inst.to_str().unwrap(), "--solution", p]);
+        assert_eq!(code, 2, "a file that cannot be read is an error, not a violation: {stderr}");
+        assert_mentions(&stderr, &[p]);
+        assert_mentions(&stderr, fragments);
+    }
+}

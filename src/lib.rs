@@ -34,6 +34,7 @@ pub mod check;
 mod error;
 pub mod generate;
 pub mod io;
+pub mod matching;
 pub mod model;
 pub mod network;
 pub mod routing;

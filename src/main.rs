@@ -2,16 +2,14 @@
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use ridematch::check::{check_solution, solution_from_plans};
+use ridematch::check::check_solution;
 use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler};
 use ridematch::io::{load_instance, load_solution, write_json};
-use ridematch::model::Timing;
+use ridematch::matching::{self, Settings};
 use ridematch::network::{NetSpec, TravelTimes};
-use ridematch::routing::Holding;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
-use std::time::Instant;
 
 #[derive(Parser)]
 #[command(name = "ridematch", version, about = "Dynamic many-to-one ride matching: GMOMatch, baselines, exact optima")]
@@ -86,9 +84,12 @@ struct SolveArgs {
     /// The instance file.
     #[arg(long)]
     instance: PathBuf,
-    /// The algorithm: status-quo (every vehicle keeps its plan; serves no pool request).
+    /// The algorithm: gmomatch, or status-quo (every vehicle keeps its plan; serves no pool request).
     #[arg(long)]
     algo: String,
+    /// Algorithm settings, `key=value` (repeatable), e.g. `--set cost=marginal`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    settings: Vec<String>,
     /// Output file (default: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -195,16 +196,10 @@ fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn solve(a: SolveArgs) -> anyhow::Result<ExitCode> {
+    let settings = Settings::parse(&a.settings)?;
+    let matcher = matching::by_name(&a.algo, &settings)?;
     let inst = load_instance(&a.instance)?;
-    let start = Instant::now();
-    let plans: Vec<_> = match a.algo.as_str() {
-        "status-quo" => inst.vehicles().iter().map(|v| v.plan.clone()).collect(),
-        other => anyhow::bail!("--algo: unknown algorithm '{other}' (available: status-quo)"),
-    };
-    let elapsed = start.elapsed().as_secs_f64();
-    let timing = Timing { cost_s: 0.0, solution_s: elapsed, total_s: elapsed };
-    let sol = solution_from_plans(&inst, &a.algo, &plans, Holding::Own, timing)
-        .map_err(|v| anyhow::anyhow!("internal error: {} produced infeasible plans: {}", a.algo, v[0]))?;
+    let sol = matching::solve(matcher.as_ref(), &inst)?;
     emit(a.out.as_deref(), &sol)
 }
 

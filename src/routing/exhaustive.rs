@@ -32,28 +32,64 @@ pub struct BestRoute {
 /// # Panics
 /// More than [`MAX_EXHAUSTIVE_REQUESTS`] requests in all, or a request in `pickups` twice.
 pub fn best_route(inst: &Instance, v: VehicleId, pickups: &[RequestId], cost: RouteCost) -> Option<BestRoute> {
+    search(inst, v, pickups.iter().copied(), cost, true)
+}
+
+/// [`best_route`]'s cost alone (no plan is built): the same search and value.
+pub fn best_route_cost(
+    inst: &Instance,
+    v: VehicleId,
+    pickups: impl Iterator<Item = RequestId>,
+    cost: RouteCost,
+) -> Option<Seconds> {
+    search(inst, v, pickups, cost, false).map(|b| b.cost)
+}
+
+thread_local! {
+    /// Reused buffers of the search: no allocation per call on the hot path.
+    static SCRATCH: std::cell::RefCell<Buffers> = std::cell::RefCell::new(Buffers::default());
+}
+
+#[derive(Default)]
+struct Buffers {
+    items: Vec<Item>,
+    best_plan: Vec<Stop>,
+    prefix: Vec<Stop>,
+    children: Vec<(Seconds, bool, u8)>,
+}
+
+fn search(
+    inst: &Instance,
+    v: VehicleId,
+    pickups: impl Iterator<Item = RequestId>,
+    cost: RouteCost,
+    want_plan: bool,
+) -> Option<BestRoute> {
     let veh = inst.vehicle(v);
     let m = veh.onboard.len();
-    let n = m + pickups.len();
+    // Item k: onboard for k < m (drop-off only), else to pick up and drop off. Each part sorted by id,
+    // so that the result, ties included, does not depend on the order of `pickups`.
+    let item = |r: RequestId| Item {
+        pick: StopInfo::new(inst, Stop::pickup(r)),
+        drop: StopInfo::new(inst, Stop::dropoff(r)),
+        direct: inst.direct_time(r),
+        target: inst.request(r).earliest_departure + inst.direct_time(r),
+    };
+    let mut bufs = SCRATCH.with(|c| c.take());
+    bufs.items.clear();
+    bufs.items.extend(veh.onboard.iter().copied().chain(pickups).map(item));
+    let n = bufs.items.len();
     assert!(n <= MAX_EXHAUSTIVE_REQUESTS, "best_route: {n} requests exceed {MAX_EXHAUSTIVE_REQUESTS}");
-    // Request k: onboard for k < m, else to pick up. Pickup info (unused for onboard) and drop-off info.
-    // Sorted, so that the result (ties included) does not depend on the order of `pickups`.
-    let mut sorted = pickups.to_vec();
-    sorted.sort_unstable();
-    let mut onboard = veh.onboard.clone();
-    onboard.sort_unstable();
-    let reqs: Vec<RequestId> = onboard.iter().chain(&sorted).copied().collect();
-    debug_assert!({
-        let mut s = reqs.clone();
-        s.sort_unstable();
-        s.windows(2).all(|w| w[0] != w[1])
-    });
-    let pick: Vec<StopInfo> = reqs.iter().map(|&r| StopInfo::new(inst, Stop::pickup(r))).collect();
-    let drop: Vec<StopInfo> = reqs.iter().map(|&r| StopInfo::new(inst, Stop::dropoff(r))).collect();
-    let direct: Vec<Seconds> = reqs.iter().map(|&r| inst.direct_time(r)).collect();
-    let target: Vec<Seconds> = reqs.iter().map(|&r| inst.request(r).earliest_departure + inst.direct_time(r)).collect();
+    bufs.items[..m].sort_unstable_by_key(|it| it.pick.stop.request);
+    bufs.items[m..].sort_unstable_by_key(|it| it.pick.stop.request);
+    debug_assert!(bufs.items.windows(2).all(|w| w[0].pick.stop.request != w[1].pick.stop.request) || n < 2);
     let onboard_mask: u64 = if m == 0 { 0 } else { (1u64 << m) - 1 };
     let all: u64 = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+    let depth = 2 * n - m;
+    bufs.best_plan.clear();
+    bufs.prefix.clear();
+    bufs.children.clear();
+    bufs.children.resize(n * (depth + 1), (0, false, 0));
     let mut s = Search {
         inst,
         cost,
@@ -61,21 +97,31 @@ pub fn best_route(inst: &Instance, v: VehicleId, pickups: &[RequestId], cost: Ro
         cap: i64::from(veh.capacity),
         dwell: inst.dwell(),
         t0: veh.anchor_time,
-        pick,
-        drop,
-        direct,
-        target,
         all,
         best: Seconds::MAX,
-        best_plan: Vec::new(),
-        prefix: Vec::with_capacity(2 * n),
+        bufs,
         expanded: 0,
     };
     let load: i64 = veh.onboard.iter().map(|&r| i64::from(inst.request(r).pax)).sum();
     if load <= s.cap {
         s.dfs(veh.anchor, veh.anchor_time, load, onboard_mask, 0, 0, 0);
     }
-    (s.best < Seconds::MAX).then_some(BestRoute { cost: s.best, plan: s.best_plan, expanded: s.expanded })
+    let found = (s.best < Seconds::MAX).then(|| BestRoute {
+        cost: s.best,
+        plan: if want_plan { s.bufs.best_plan.clone() } else { Vec::new() },
+        expanded: s.expanded,
+    });
+    SCRATCH.with(|c| c.replace(s.bufs));
+    found
+}
+
+/// One request of the search: its two stops, direct time and earliest possible arrival `e_r + H_r`.
+#[derive(Clone, Copy)]
+struct Item {
+    pick: StopInfo,
+    drop: StopInfo,
+    direct: Seconds,
+    target: Seconds,
 }
 
 struct Search<'a> {
@@ -85,14 +131,11 @@ struct Search<'a> {
     cap: i64,
     dwell: Seconds,
     t0: Seconds,
-    pick: Vec<StopInfo>,
-    drop: Vec<StopInfo>,
-    direct: Vec<Seconds>,
-    target: Vec<Seconds>,
     all: u64,
     best: Seconds,
-    best_plan: Vec<Stop>,
-    prefix: Vec<Stop>,
+    /// `items`, the best plan, the current prefix, and the children of each depth (`n` slots per
+    /// level: `(leg, is_pickup, item)`).
+    bufs: Buffers,
     expanded: u64,
 }
 
@@ -109,7 +152,7 @@ impl Search<'_> {
             };
             if value < self.best {
                 self.best = value;
-                self.best_plan.clone_from(&self.prefix);
+                self.bufs.best_plan.clone_from(&self.bufs.prefix);
             }
             return;
         }
@@ -123,58 +166,56 @@ impl Search<'_> {
             return;
         }
         let tt = self.inst.oracle();
-        let n = self.pick.len();
-        // Children: (distance, is_pickup, request index).
-        let mut children: [(Seconds, bool, u8); 2 * MAX_EXHAUSTIVE_REQUESTS] =
-            [(0, false, 0); 2 * MAX_EXHAUSTIVE_REQUESTS];
+        let n = self.bufs.items.len();
+        let base = self.bufs.prefix.len() * n;
         let mut count = 0;
-        for k in 0..n {
+        for (k, it) in self.bufs.items.iter().enumerate() {
             let bit = 1u64 << k;
             if dropped & bit != 0 {
                 continue;
             }
             if picked & bit == 0 {
-                let p = &self.pick[k];
-                let arr = t + tt.tt_or_inf(at, p.node);
+                let p = &it.pick;
+                let leg = tt.tt_or_inf(at, p.node);
                 if self.metric {
                     // Look-ahead: neither the pickup nor, after it, the drop-off can still be on time.
-                    let st = arr.max(p.earliest);
-                    if st > p.latest || st + self.dwell + self.direct[k] > self.drop[k].latest {
+                    let st = (t + leg).max(p.earliest);
+                    if st > p.latest || st + self.dwell + it.direct > it.drop.latest {
                         return;
                     }
                 }
                 if load + p.delta <= self.cap {
-                    children[count] = (arr - t, true, k as u8);
+                    self.bufs.children[base + count] = (leg, true, k as u8);
                     count += 1;
                 }
             } else {
-                let d = &self.drop[k];
-                let arr = t + tt.tt_or_inf(at, d.node);
-                if self.metric && arr > d.latest {
+                let leg = tt.tt_or_inf(at, it.drop.node);
+                if self.metric && t + leg > it.drop.latest {
                     return;
                 }
-                children[count] = (arr - t, false, k as u8);
+                self.bufs.children[base + count] = (leg, false, k as u8);
                 count += 1;
             }
         }
-        let children = &mut children[..count];
-        children.sort_unstable();
-        for &(leg, is_pickup, k) in children.iter() {
+        self.bufs.children[base..base + count].sort_unstable();
+        for c in 0..count {
+            let (leg, is_pickup, k) = self.bufs.children[base + c];
             let k = k as usize;
             let bit = 1u64 << k;
-            let info = if is_pickup { self.pick[k] } else { self.drop[k] };
+            let it = self.bufs.items[k];
+            let info = if is_pickup { it.pick } else { it.drop };
             let st = (t + leg).max(info.earliest);
             if st > info.latest {
                 continue;
             }
-            self.prefix.push(info.stop);
+            self.bufs.prefix.push(info.stop);
             if is_pickup {
                 self.dfs(info.node, st + self.dwell, load + info.delta, picked | bit, dropped, drive + leg, delay);
             } else {
-                let d = delay + st - self.target[k];
+                let d = delay + st - it.target;
                 self.dfs(info.node, st + self.dwell, load + info.delta, picked, dropped | bit, drive + leg, d);
             }
-            self.prefix.pop();
+            self.bufs.prefix.pop();
         }
     }
 }

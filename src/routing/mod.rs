@@ -11,10 +11,11 @@ pub mod path_cost;
 pub mod schedule;
 pub mod view;
 
-pub use exhaustive::{best_route, BestRoute, MAX_EXHAUSTIVE_REQUESTS};
+pub use exhaustive::{best_route, best_route_cost, BestRoute, MAX_EXHAUSTIVE_REQUESTS};
 pub use insertion::{Insertion, SearchStats};
 pub use path_cost::{
-    insert_request, merge_tour, ordered_positions, paper_combinations, path_cost, split_tour, PathCostConfig, Priced,
+    add_request, insert_request, merge_cost, merge_tour, ordered_positions, paper_combinations, path_cost,
+    price_request, split_tour, PathCostConfig, Priced,
 };
 pub use schedule::{check_plan, Constraint, Holding, Schedule, Violation};
 pub use view::{PlanView, RouteCost, StopInfo};

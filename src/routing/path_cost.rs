@@ -1,7 +1,7 @@
 //! PathCost (paper Eq. 4 and Eq. 6): the cost of a vehicle's plan after adding a request (Step 1) or
 //! another vehicle's request set (Step 2, Algorithm 2).
 
-use super::exhaustive::best_route;
+use super::exhaustive::{best_route, best_route_cost};
 use super::insertion::{Insertion, SearchStats};
 use super::view::{PlanView, RouteCost, StopInfo};
 use crate::model::{Instance, RequestId, Seconds, Stop, StopKind, VehicleId};
@@ -51,12 +51,28 @@ pub fn split_tour(tour: &[Stop]) -> (&[Stop], &[Stop]) {
 /// goes in before original stop `i`, half 2 before original stop `j ≥ i`, each keeping its order, and
 /// the cheapest feasible result is kept.
 pub fn merge_tour(view: &PlanView<'_>, tour: &[Stop], cost: RouteCost, stats: &mut SearchStats) -> Option<Priced> {
+    merge_search(view, tour, cost, stats, true)
+}
+
+/// [`merge_tour`]'s cost alone, without building the plan.
+pub fn merge_cost(view: &PlanView<'_>, tour: &[Stop], cost: RouteCost, stats: &mut SearchStats) -> Option<Seconds> {
+    merge_search(view, tour, cost, stats, false).map(|p| p.cost)
+}
+
+fn merge_search(
+    view: &PlanView<'_>,
+    tour: &[Stop],
+    cost: RouteCost,
+    stats: &mut SearchStats,
+    with_plan: bool,
+) -> Option<Priced> {
     debug_assert!(tour.len() % 2 == 0 && tour.iter().filter(|s| s.kind == StopKind::Pickup).count() * 2 == tour.len());
     let (h1, h2) = split_tour(tour);
     let b1: Vec<StopInfo> = h1.iter().map(|&s| StopInfo::new(view.inst, s)).collect();
     let b2: Vec<StopInfo> = h2.iter().map(|&s| StopInfo::new(view.inst, s)).collect();
     let ins: Insertion = view.insert_blocks(&b1, &b2, cost, stats)?;
-    Some(Priced { cost: ins.cost, plan: view.materialise(ins, &b1, &b2) })
+    let plan = if with_plan { view.materialise(ins, &b1, &b2) } else { Vec::new() };
+    Some(Priced { cost: ins.cost, plan })
 }
 
 /// Size of Algorithm 2's search space as the paper counts it (Fig. 8): `(s + 1)` spots for half 1 times
@@ -84,15 +100,66 @@ pub fn path_cost(
     cfg: PathCostConfig,
     stats: &mut SearchStats,
 ) -> Option<Priced> {
-    let plan_len = view.len();
     let scheduled = view.stops.iter().filter(|s| s.stop.kind == StopKind::Dropoff).count();
-    if scheduled <= cfg.exhaustive_max_passengers {
-        let mut pickups: Vec<RequestId> =
-            view.stops.iter().filter(|s| s.stop.kind == StopKind::Pickup).map(|s| s.stop.request).collect();
-        pickups.push(r);
-        stats.positions += ordered_positions(plan_len) as u64;
-        best_route(inst, v, &pickups, cfg.cost).map(|b| Priced { cost: b.cost, plan: b.plan })
+    add_request(inst, v, view, r, cfg.cost, scheduled <= cfg.exhaustive_max_passengers, stats)
+}
+
+/// The best plan of `v` adding `r` to `view`'s plan: by exhaustive search over every order of the
+/// plan's requests and `r` when `exhaustive`, else by Algorithm 1. (A plan of at most one stop goes
+/// through Algorithm 1 either way: its insertion space is every order, the cost is the same.)
+pub fn add_request(
+    inst: &Instance,
+    v: VehicleId,
+    view: &PlanView<'_>,
+    r: RequestId,
+    cost: RouteCost,
+    exhaustive: bool,
+    stats: &mut SearchStats,
+) -> Option<Priced> {
+    search_request(inst, v, view, r, cost, exhaustive, stats, true)
+}
+
+/// [`add_request`]'s cost alone, without building the plan (for pricing many links of which few are
+/// kept). Same search, same value.
+pub fn price_request(
+    inst: &Instance,
+    v: VehicleId,
+    view: &PlanView<'_>,
+    r: RequestId,
+    cost: RouteCost,
+    exhaustive: bool,
+    stats: &mut SearchStats,
+) -> Option<Seconds> {
+    search_request(inst, v, view, r, cost, exhaustive, stats, false).map(|p| p.cost)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn search_request(
+    inst: &Instance,
+    v: VehicleId,
+    view: &PlanView<'_>,
+    r: RequestId,
+    cost: RouteCost,
+    exhaustive: bool,
+    stats: &mut SearchStats,
+    with_plan: bool,
+) -> Option<Priced> {
+    // A plan of at most one stop: the insertion space already holds every order (a single drop-off
+    // can only go before, between or after the new pickup and drop-off), so Algorithm 1 is exact.
+    if exhaustive && view.len() > 1 {
+        stats.positions += ordered_positions(view.len()) as u64;
+        let pickups = view.stops.iter().filter(|s| s.stop.kind == StopKind::Pickup).map(|s| s.stop.request).chain([r]);
+        if with_plan {
+            let pickups: Vec<RequestId> = pickups.collect();
+            best_route(inst, v, &pickups, cost).map(|b| Priced { cost: b.cost, plan: b.plan })
+        } else {
+            best_route_cost(inst, v, pickups, cost).map(|cost| Priced { cost, plan: Vec::new() })
+        }
     } else {
-        insert_request(view, r, cfg.cost, stats)
+        let p = [StopInfo::new(view.inst, Stop::pickup(r))];
+        let d = [StopInfo::new(view.inst, Stop::dropoff(r))];
+        let ins = view.insert_blocks(&p, &d, cost, stats)?;
+        let plan = if with_plan { view.materialise(ins, &p, &d) } else { Vec::new() };
+        Some(Priced { cost: ins.cost, plan })
     }
 }

@@ -1,0 +1,399 @@
+//! GMOMatch (Meshkani & Farooq, §3.2–3.4; SPEC §2): per update, main iterations of Step 1 (one-to-one
+//! request–vehicle assignment) and Step 2 (maximum-weight matching on the vehicle graph to merge
+//! riders), until no request is left or Step 1 finds no feasible link.
+
+use super::step1::{self, AssignSolver, ExactRule, Fleet, LinkSpec, Reach};
+use super::{MatchOutcome, Matcher, Phases, Settings};
+use crate::model::{Instance, RequestId, Seconds, VehicleId};
+use crate::routing::{merge_cost, merge_tour, Holding, PlanView, RouteCost, SearchStats};
+use crate::Error;
+use ridematch_solvers::matching::{max_weight_matching, Objective, WeightedGraph};
+use serde_json::json;
+use std::collections::BTreeMap;
+
+/// Link cost of Step 1 and Step 2 (SPEC §2 [D]: total).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CostMode {
+    /// `c_rv` = the new plan's route duration; `c_vv'` = `v'`'s route duration after the merge.
+    Total,
+    /// The increase in route duration (Step 2: in the two vehicles' total).
+    Marginal,
+}
+
+/// Edge weights of the Step-2 matching.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MergeWeight {
+    /// [D] Maximum cardinality, then minimum total `c_vv'` (the paper negates costs; without forcing
+    /// cardinality a minimum-cost matching would be empty).
+    MaxCardinality,
+    /// Weight `c_v + c_v' − c_vv'` (time saved), plain maximum weight, merges saving nothing dropped.
+    Savings,
+}
+
+/// How Step 1 solves assignment problem (5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step1Solver {
+    /// [D] Exact shortest augmenting path (Hungarian): maximum cardinality, then minimum cost.
+    Hungarian,
+    /// The LP relaxation with clarabel, in two phases, after a tiny deterministic cost perturbation that
+    /// breaks ties (so the interior point lands on a vertex); integral by total unimodularity. Falls back
+    /// to the exact solver, recorded in the details, if the LP answer is not integral.
+    Lp,
+}
+
+/// How z0 (an empty seat) and z3' (free seats) count occupancy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Occupancy {
+    /// [D] Paper semantics: onboard + scheduled passengers (seats) against the capacity.
+    Count,
+    /// Time-varying: no count filter; PathCost enforces the capacity along the route's timeline, so a
+    /// vehicle that will drop riders before it picks new ones up can take more.
+    Timeline,
+}
+
+/// GMOMatch's settings (`ridematch solve --algo gmomatch --set key=value`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GmoConfig {
+    /// `cost = total|marginal`.
+    pub cost: CostMode,
+    /// `merge_weight = max-cardinality|savings`.
+    pub merge_weight: MergeWeight,
+    /// `step1 = hungarian|lp`.
+    pub step1: Step1Solver,
+    /// `occupancy = count|timeline`.
+    pub occupancy: Occupancy,
+    /// `exhaustive_max_passengers = 2`: PathCost is exhaustive up to this many scheduled passengers.
+    pub exhaustive_max_passengers: usize,
+    /// `max_candidates = K|unlimited`: keep the K candidate vehicles with the smallest pickup ETA.
+    pub max_candidates: Option<usize>,
+    /// `step2 = on|off`.
+    pub step2: bool,
+    /// `max_iterations = N|unlimited`: cap on main iterations.
+    pub max_iterations: Option<usize>,
+}
+
+impl Default for GmoConfig {
+    fn default() -> Self {
+        GmoConfig {
+            cost: CostMode::Total,
+            merge_weight: MergeWeight::MaxCardinality,
+            step1: Step1Solver::Hungarian,
+            occupancy: Occupancy::Count,
+            exhaustive_max_passengers: 2,
+            max_candidates: None,
+            step2: true,
+            max_iterations: None,
+        }
+    }
+}
+
+/// The settings keys GmoMatch reads.
+pub const SETTINGS: [&str; 8] = [
+    "cost",
+    "merge_weight",
+    "step1",
+    "occupancy",
+    "exhaustive_max_passengers",
+    "max_candidates",
+    "step2",
+    "max_iterations",
+];
+
+fn optional_count(settings: &Settings, key: &str) -> Result<Option<usize>, Error> {
+    match settings.get(key) {
+        None | Some("unlimited") => Ok(None),
+        Some(_) => {
+            let k: usize = settings.number(key, 0)?;
+            if k == 0 {
+                return Err(Error::invalid(format!("--set {key}"), "must be at least 1 (or unlimited)"));
+            }
+            Ok(Some(k))
+        }
+    }
+}
+
+impl GmoConfig {
+    /// Reads the settings; unknown keys and values are errors.
+    pub fn from_settings(s: &Settings) -> Result<Self, Error> {
+        s.reject_unknown(&SETTINGS)?;
+        let d = GmoConfig::default();
+        Ok(GmoConfig {
+            cost: match s.choice("cost", &["total", "marginal"], "total")? {
+                "total" => CostMode::Total,
+                _ => CostMode::Marginal,
+            },
+            merge_weight: match s.choice("merge_weight", &["max-cardinality", "savings"], "max-cardinality")? {
+                "max-cardinality" => MergeWeight::MaxCardinality,
+                _ => MergeWeight::Savings,
+            },
+            step1: match s.choice("step1", &["hungarian", "lp"], "hungarian")? {
+                "hungarian" => Step1Solver::Hungarian,
+                _ => Step1Solver::Lp,
+            },
+            occupancy: match s.choice("occupancy", &["count", "timeline"], "count")? {
+                "count" => Occupancy::Count,
+                _ => Occupancy::Timeline,
+            },
+            exhaustive_max_passengers: s.number("exhaustive_max_passengers", d.exhaustive_max_passengers)?,
+            max_candidates: optional_count(s, "max_candidates")?,
+            step2: s.choice("step2", &["on", "off"], "on")? == "on",
+            max_iterations: optional_count(s, "max_iterations")?,
+        })
+    }
+
+    fn as_json(&self) -> serde_json::Value {
+        json!({
+            "cost": format!("{:?}", self.cost).to_lowercase(),
+            "merge_weight": match self.merge_weight { MergeWeight::MaxCardinality => "max-cardinality", MergeWeight::Savings => "savings" },
+            "step1": format!("{:?}", self.step1).to_lowercase(),
+            "occupancy": format!("{:?}", self.occupancy).to_lowercase(),
+            "exhaustive_max_passengers": self.exhaustive_max_passengers,
+            "max_candidates": self.max_candidates,
+            "step2": self.step2,
+            "max_iterations": self.max_iterations,
+        })
+    }
+}
+
+/// The GMOMatch matcher.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GmoMatch {
+    /// Its settings.
+    pub config: GmoConfig,
+}
+
+impl GmoMatch {
+    /// GMOMatch with `config`.
+    pub fn new(config: GmoConfig) -> Self {
+        GmoMatch { config }
+    }
+}
+
+/// Why the main loop stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// `R = ∅`: every pool request is assigned.
+    NoRequests,
+    /// Step 1 found no feasible link (`L = ∅`).
+    NoFeasibleLink,
+    /// The `max_iterations` cap.
+    MaxIterations,
+}
+
+impl Matcher for GmoMatch {
+    fn name(&self) -> &'static str {
+        "gmomatch"
+    }
+
+    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+        let cfg = self.config;
+        let spec = LinkSpec {
+            seat_count: cfg.occupancy == Occupancy::Count,
+            reach: Reach::FromNow,
+            max_candidates: cfg.max_candidates,
+            max_plan_stops: None,
+            cost: RouteCost::Duration,
+            incremental: cfg.cost == CostMode::Marginal,
+            exact: ExactRule::Passengers(cfg.exhaustive_max_passengers),
+        };
+        let solver = match cfg.step1 {
+            Step1Solver::Hungarian => AssignSolver::Hungarian,
+            Step1Solver::Lp => AssignSolver::Lp,
+        };
+        let mut st = Fleet::new(inst);
+        let mut phases = Phases::default();
+        let mut stats = SearchStats::default();
+        let mut pool: Vec<RequestId> = inst.pool().to_vec();
+        let mut iterations = Vec::new();
+        let mut lp_fallbacks = 0usize;
+        let stop = loop {
+            if pool.is_empty() {
+                break StopReason::NoRequests;
+            }
+            if cfg.max_iterations.is_some_and(|m| iterations.len() >= m) {
+                break StopReason::MaxIterations;
+            }
+            // Fold-in: plans already hold last iteration's R_v; every R_v starts empty again, and z1'
+            // "idle" means no passenger at all before this iteration.
+            let idle: Vec<bool> = st.plans.iter().map(Vec::is_empty).collect();
+
+            // ---- Step 1 ----
+            let (feasible_sets, links) = phases.cost(|| step1::links(&st, &pool, spec, &mut stats));
+            if links.is_empty() {
+                break StopReason::NoFeasibleLink;
+            }
+            let (chosen, fallback) =
+                phases.solution(|| step1::assign(pool.len(), inst.vehicles().len(), &links, solver))?;
+            lp_fallbacks += usize::from(fallback);
+            let mut members: Vec<Vec<RequestId>> = vec![Vec::new(); inst.vehicles().len()];
+            let mut step1_record = Vec::new();
+            let mut assigned = vec![false; pool.len()];
+            for &k in &chosen {
+                let link = &links[k];
+                let r = pool[link.request];
+                let v = link.vehicle;
+                let seats = st.seats[v.index()] + i64::from(inst.request(r).pax);
+                let priced = phases.cost(|| step1::plan_of(&st, &pool, link, spec));
+                st.set_plan(v, priced.plan, priced.cost, seats);
+                members[v.index()].push(r);
+                assigned[link.request] = true;
+                step1_record.push(json!([r.0, v.0, link.cost]));
+            }
+
+            // ---- Step 2 ----
+            let mut rounds = Vec::new();
+            if cfg.step2 {
+                loop {
+                    let merges =
+                        step2_round(&mut st, &mut members, &idle, &feasible_sets, &pool, cfg, &mut phases, &mut stats);
+                    let Some(round) = merges else { break };
+                    rounds.push(round);
+                }
+            }
+            iterations.push(json!({
+                "step1": { "links": links.len(), "assigned": step1_record },
+                "step2": rounds,
+            }));
+            pool = pool.iter().zip(&assigned).filter(|(_, &a)| !a).map(|(&r, _)| r).collect();
+        };
+        let mut details = BTreeMap::new();
+        details.insert(
+            "gmomatch".into(),
+            json!({
+                "config": cfg.as_json(),
+                "stop_reason": format!("{stop:?}"),
+                "main_iterations": iterations.len(),
+                "iterations": iterations,
+                "positions_checked": stats.positions,
+                "step1_lp_fallbacks": lp_fallbacks,
+            }),
+        );
+        Ok(MatchOutcome {
+            plans: st.plans,
+            holding: Holding::Own,
+            timing: phases.timing(),
+            details,
+            rebalancing: Vec::new(),
+        })
+    }
+}
+
+/// One Step-2 round: the vehicle graph under z1'–z3' and the feasible-set rule, `c_vv'` from
+/// Algorithm 2, the undirected reduction keeping the cheaper direction, the matching, and the merges.
+/// `None` when the vehicle graph has no link.
+#[allow(clippy::too_many_arguments)]
+fn step2_round(
+    st: &mut Fleet<'_>,
+    members: &mut [Vec<RequestId>],
+    idle: &[bool],
+    feasible_sets: &[Vec<VehicleId>],
+    pool: &[RequestId],
+    cfg: GmoConfig,
+    phases: &mut Phases,
+    stats: &mut SearchStats,
+) -> Option<serde_json::Value> {
+    let inst = st.inst;
+    let pool_index = |r: RequestId| pool.binary_search(&r).expect("members come from the pool");
+    // (min id, max id) → (cost, from, to, new plan of `to`).
+    let edges = phases.cost(|| {
+        let nodes: Vec<VehicleId> =
+            (0..members.len()).filter(|&v| !members[v].is_empty()).map(|v| VehicleId(v as u32)).collect();
+        let mut views: BTreeMap<VehicleId, Option<PlanView<'_>>> = BTreeMap::new();
+        // (min id, max id) → (link cost, from, to, `to`'s route duration after the merge).
+        let mut edges: BTreeMap<(VehicleId, VehicleId), (Seconds, VehicleId, VehicleId, Seconds)> = BTreeMap::new();
+        for &v in &nodes {
+            if !idle[v.index()] {
+                continue; // z1': only idle vehicles move their riders
+            }
+            let sets: Vec<&Vec<VehicleId>> =
+                members[v.index()].iter().map(|&r| &feasible_sets[pool_index(r)]).collect();
+            for &to in sets[0] {
+                if to == v || members[to.index()].is_empty() {
+                    continue;
+                }
+                if st.seats[v.index()] > st.seats[to.index()] {
+                    continue; // z2': fewer occupants move to more
+                }
+                let moved: i64 = members[v.index()].iter().map(|&r| i64::from(inst.request(r).pax)).sum();
+                if cfg.occupancy == Occupancy::Count && moved > st.free_seats(to) {
+                    continue; // z3': enough free seats
+                }
+                if !sets[1..].iter().all(|s| s.binary_search(&to).is_ok()) {
+                    continue; // v' must be a feasible vehicle of every r ∈ R_v
+                }
+                let view = views.entry(to).or_insert_with(|| PlanView::new(inst, to, &st.plans[to.index()]));
+                let Some(view) = view.as_ref() else { continue };
+                let Some(duration) = merge_cost(view, &st.plans[v.index()], RouteCost::Duration, stats) else {
+                    continue;
+                };
+                let cost = match cfg.cost {
+                    CostMode::Total => duration,
+                    CostMode::Marginal => duration - st.duration[v.index()] - st.duration[to.index()],
+                };
+                let key = (v.min(to), v.max(to));
+                let better = edges.get(&key).is_none_or(|e| (cost, v, to) < (e.0, e.1, e.2));
+                if better {
+                    edges.insert(key, (cost, v, to, duration));
+                }
+            }
+        }
+        edges
+    });
+    if edges.is_empty() {
+        return None;
+    }
+    let matched = phases.solution(|| {
+        let mut ids: Vec<VehicleId> = edges.keys().flat_map(|&(a, b)| [a, b]).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        let at = |v: VehicleId| ids.binary_search(&v).expect("endpoint");
+        let list: Vec<&(Seconds, VehicleId, VehicleId, Seconds)> = edges.values().collect();
+        let (objective, weighted): (Objective, Vec<(usize, usize, i64, usize)>) = match cfg.merge_weight {
+            MergeWeight::MaxCardinality => {
+                let max = list.iter().map(|e| e.0).max().unwrap_or(0);
+                // Weight `max − c + 1 > 0`: among maximum-cardinality matchings (all the same size) the
+                // heaviest is the one of least total cost.
+                let w = |c: Seconds| max - c + 1;
+                let edges = list.iter().enumerate().map(|(k, e)| (at(e.1), at(e.2), w(e.0), k)).collect();
+                (Objective::MaxCardinalityThenWeight, edges)
+            }
+            MergeWeight::Savings => {
+                let edges = list
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, e)| {
+                        let saving = st.duration[e.1.index()] + st.duration[e.2.index()] - e.3;
+                        (saving > 0).then_some((at(e.1), at(e.2), saving, k))
+                    })
+                    .collect();
+                (Objective::MaxWeight, edges)
+            }
+        };
+        let graph_edges: Vec<(usize, usize, i64)> = weighted.iter().map(|e| (e.0, e.1, e.2)).collect();
+        let graph = WeightedGraph::new(ids.len(), &graph_edges).expect("valid vehicle graph");
+        let m = max_weight_matching(&graph, objective);
+        let mut chosen: Vec<usize> =
+            m.pairs().iter().map(|&(u, _)| weighted[m.mate_edge[u].expect("matched")].3).collect();
+        chosen.sort_unstable();
+        chosen.into_iter().map(|k| *list[k]).collect::<Vec<_>>()
+    });
+    if matched.is_empty() {
+        return None;
+    }
+    let mut record = Vec::new();
+    for (cost, from, to, _) in matched {
+        // The merged plan: the same deterministic search that priced the link.
+        let priced = phases.cost(|| {
+            let view = PlanView::new(inst, to, &st.plans[to.index()]).expect("a linked vehicle has a feasible plan");
+            merge_tour(&view, &st.plans[from.index()], RouteCost::Duration, &mut SearchStats::default())
+                .expect("a link's merge is feasible")
+        });
+        let moved = std::mem::take(&mut members[from.index()]);
+        let seats = st.seats[to.index()] + st.seats[from.index()];
+        members[to.index()].extend(moved);
+        st.set_plan(to, priced.plan, priced.cost, seats);
+        st.set_plan(from, Vec::new(), 0, 0);
+        record.push(json!([from.0, to.0, cost]));
+    }
+    Some(json!({ "links": edges.len(), "merges": record }))
+}

@@ -10,6 +10,7 @@ use ridematch::network::{NetSpec, TravelTimes};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::time::Instant;
 
 #[derive(Parser)]
 #[command(name = "ridematch", version, about = "Dynamic many-to-one ride matching: GMOMatch, baselines, exact optima")]
@@ -33,6 +34,22 @@ enum Command {
         /// The solution file.
         #[arg(long)]
         solution: PathBuf,
+    },
+    /// Linear assignment on a file (maximum cardinality, then minimum cost).
+    Assign {
+        /// The file.
+        file: PathBuf,
+        /// orlib-dense (n, then n×n costs) or orlib-sparse (n, then `i j c` triples, 1-based).
+        #[arg(long, default_value = "orlib-dense")]
+        format: String,
+    },
+    /// Maximum-weight matching in a general graph on an edge list (`n m`, then `u v w`, 0-based).
+    Match {
+        /// The file.
+        file: PathBuf,
+        /// Maximum cardinality first, then maximum weight.
+        #[arg(long)]
+        max_cardinality: bool,
     },
     /// Describe a network: nodes, links, zones, reachability, demand.
     Network {
@@ -145,6 +162,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 Ok(ExitCode::from(1))
             }
         }
+        Command::Assign { file, format } => assign(&file, &format),
+        Command::Match { file, max_cardinality } => match_file(&file, max_cardinality),
         Command::Network { network } => {
             let loaded = NetSpec::parse(&network)?.load()?;
             let net = &loaded.network;
@@ -201,6 +220,55 @@ fn solve(a: SolveArgs) -> anyhow::Result<ExitCode> {
     let inst = load_instance(&a.instance)?;
     let sol = matching::solve(matcher.as_ref(), &inst)?;
     emit(a.out.as_deref(), &sol)
+}
+
+/// `{"cost", "assignment": [[row, col], ...], "cardinality", "solve_seconds"}`; the time covers the solve
+/// alone, not the parsing.
+fn assign(file: &std::path::Path, format: &str) -> anyhow::Result<ExitCode> {
+    use ridematch_solvers::{assignment, io};
+    let named = |e: ridematch_solvers::SolverError| anyhow::anyhow!("{}: {e}", file.display());
+    let (a, secs) = match format {
+        "orlib-dense" => {
+            let d = io::read_orlib_dense(file).map_err(named)?;
+            let t = Instant::now();
+            let a = assignment::solve_dense(d.n, d.n, &d.costs).map_err(named)?;
+            (a, t.elapsed().as_secs_f64())
+        }
+        "orlib-sparse" => {
+            let c = io::read_orlib_sparse(file).map_err(named)?;
+            let t = Instant::now();
+            let a = assignment::solve_sparse(&c);
+            (a, t.elapsed().as_secs_f64())
+        }
+        other => anyhow::bail!("--format: unknown format '{other}' (orlib-dense, orlib-sparse)"),
+    };
+    let json = serde_json::json!({
+        "cost": a.total_cost,
+        "cardinality": a.cardinality,
+        "assignment": a.pairs(),
+        "solve_seconds": secs,
+    });
+    println!("{json}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `{"weight", "pairs": [[u, v], ...], "cardinality", "solve_seconds"}`; the time covers the solve alone.
+fn match_file(file: &std::path::Path, max_cardinality: bool) -> anyhow::Result<ExitCode> {
+    use ridematch_solvers::{io, matching};
+    let g = io::read_edge_list(file).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let objective =
+        if max_cardinality { matching::Objective::MaxCardinalityThenWeight } else { matching::Objective::MaxWeight };
+    let t = Instant::now();
+    let m = matching::max_weight_matching(&g, objective);
+    let secs = t.elapsed().as_secs_f64();
+    let json = serde_json::json!({
+        "weight": m.weight,
+        "cardinality": m.cardinality,
+        "pairs": m.pairs(),
+        "solve_seconds": secs,
+    });
+    println!("{json}");
+    Ok(ExitCode::SUCCESS)
 }
 
 fn emit<T: serde::Serialize>(out: Option<&std::path::Path>, value: &T) -> anyhow::Result<ExitCode> {

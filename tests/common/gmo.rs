@@ -126,8 +126,11 @@ impl Hub {
 
     /// Puts `r` on board `v`, dropped off after `v`'s current plan; `tau` is the reach link from the
     /// anchor to `D_r` (used when this is the first drop-off). With `tight`, `l_r` becomes the
-    /// drop-off time of the plan as built, so no stop can be inserted before it.
+    /// drop-off time of the plan as built, so no stop can be inserted before it. The rider was picked
+    /// up at `e_r = q_r = −1000`, before `now`.
     pub fn onboard(&mut self, v: VehicleId, r: RequestId, tau: Seconds, tight: bool) {
+        let req = &mut self.requests[r.index()];
+        (req.request_time, req.earliest_departure, req.latest_departure) = (-1000, -1000, -1000);
         let (a, d) = (self.vehicles[v.index()].anchor, self.requests[r.index()].destination);
         self.net.add_link(a, d, link(tau));
         let veh = &mut self.vehicles[v.index()];
@@ -186,11 +189,12 @@ pub fn record(sol: &Solution) -> &Value {
     sol.details.get("gmomatch").expect("gmomatch details")
 }
 
-/// `(request, vehicle, cost)` triples of main iteration `k`'s Step 1, sorted.
+/// `(request, vehicle, cost)` triples of main iteration `k`'s Step 1, sorted (empty when there is no
+/// iteration `k`).
 pub fn step1(sol: &Solution, k: usize) -> Vec<(u32, u32, i64)> {
     let mut out: Vec<(u32, u32, i64)> = record(sol)["iterations"][k]["step1"]["assigned"]
         .as_array()
-        .expect("assigned")
+        .map_or(&[][..], Vec::as_slice)
         .iter()
         .map(|t| (t[0].as_u64().unwrap() as u32, t[1].as_u64().unwrap() as u32, t[2].as_i64().unwrap()))
         .collect();
@@ -206,11 +210,11 @@ pub struct Round {
     pub merges: Vec<(u32, u32, i64)>,
 }
 
-/// The Step-2 rounds of main iteration `k`.
+/// The Step-2 rounds of main iteration `k` (empty when there is no iteration `k`).
 pub fn step2(sol: &Solution, k: usize) -> Vec<Round> {
     record(sol)["iterations"][k]["step2"]
         .as_array()
-        .expect("step2")
+        .map_or(&[][..], Vec::as_slice)
         .iter()
         .map(|round| {
             let mut merges: Vec<(u32, u32, i64)> = round["merges"]

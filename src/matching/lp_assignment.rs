@@ -5,7 +5,12 @@
 
 use crate::Error;
 use ridematch_solvers::assignment::SparseCosts;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use ridematch_solvers::lp::{assignment_model, solve_lp_clarabel, LpStatus};
+
+/// Seed of the perturbation: fixed, so every run breaks ties the same way.
+const PERTURBATION_SEED: u64 = 0x5eed_1a55_16e0;
 
 /// Tolerance for reading an LP value as 0 or 1.
 pub const INTEGRALITY_TOL: f64 = 1e-4;
@@ -13,9 +18,13 @@ pub const INTEGRALITY_TOL: f64 = 1e-4;
 /// The pairs of an optimal assignment from the LP relaxation; `None` when the LP did not solve to
 /// optimality or its answer is not integral within [`INTEGRALITY_TOL`].
 ///
-/// The perturbation adds `(k + 1) / (2 (E + 1)²)` to the cost of the `k`-th pair: together less than
-/// 1/2, so an integer-cost optimum stays optimal, and distinct for every pair, so ties are broken the
-/// same way every run.
+/// The perturbation adds to each pair's cost a pseudo-random amount in `[0, 1/(2k))` (fixed seed), `k`
+/// the optimal cardinality: over the `k` pairs of any assignment together less than 1/2, so an
+/// integer-cost optimum stays optimal, and with distinct sums for distinct assignments (almost surely;
+/// a plain ramp `i·ε` would tie `{1, 4}` with `{2, 3}`), so the optimum is unique and, the face
+/// `Σ x = k` of a totally unimodular polytope being integral, a vertex. Costs are shifted by the least
+/// cost first (harmless at fixed cardinality), so the perturbation stands out against the solver's
+/// relative tolerance.
 ///
 /// # Errors
 /// When clarabel cannot run on the model.
@@ -28,9 +37,11 @@ pub fn solve(costs: &SparseCosts) -> Result<Option<Vec<(usize, usize)>>, Error> 
     }
     let k = (-r1.objective).round() as usize;
     let mut phase2 = assignment_model(costs, Some(k), false);
-    let e = phase2.pairs.len() as f64;
-    for (idx, c) in phase2.model.objective.iter_mut().enumerate() {
-        *c += (idx as f64 + 1.0) / (2.0 * (e + 1.0) * (e + 1.0));
+    let kk = k.max(1) as f64;
+    let least = phase2.model.objective.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut rng = ChaCha8Rng::seed_from_u64(PERTURBATION_SEED);
+    for c in phase2.model.objective.iter_mut() {
+        *c += rng.gen_range(0.0..1.0) / (2.0 * kk) - least;
     }
     let r2 = solve_lp_clarabel(&phase2.model, None).map_err(lp_err)?;
     if r2.status != LpStatus::Optimal {

@@ -4,9 +4,9 @@
 //! unimodularity (Lemma 1) makes integral.
 
 use crate::Error;
-use ridematch_solvers::assignment::SparseCosts;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use ridematch_solvers::assignment::SparseCosts;
 use ridematch_solvers::lp::{assignment_model, solve_lp_clarabel, LpStatus};
 
 /// Seed of the perturbation: fixed, so every run breaks ties the same way.

@@ -74,8 +74,8 @@ pub fn downtown() -> RoadNetwork {
     let dy = DOWNTOWN_HEIGHT_M / (rows - 1) as f64;
     let park_row = |i: usize| (9..=10).contains(&i);
     let park = |i: usize, j: usize| park_row(i) && (6..=7).contains(&j);
-    let arterial_row = |i: usize| i % 4 == 0 || i == rows - 1;
-    let arterial_col = |j: usize| j % 4 == 0 || j == cols - 1;
+    let arterial_row = |i: usize| i.is_multiple_of(4) || i == rows - 1;
+    let arterial_col = |j: usize| j.is_multiple_of(4) || j == cols - 1;
 
     let mut net = RoadNetwork::new("downtown");
     let mut id = vec![None; rows * cols];

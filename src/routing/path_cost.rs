@@ -66,7 +66,9 @@ fn merge_search(
     stats: &mut SearchStats,
     with_plan: bool,
 ) -> Option<Priced> {
-    debug_assert!(tour.len() % 2 == 0 && tour.iter().filter(|s| s.kind == StopKind::Pickup).count() * 2 == tour.len());
+    debug_assert!(
+        tour.len().is_multiple_of(2) && tour.iter().filter(|s| s.kind == StopKind::Pickup).count() * 2 == tour.len()
+    );
     let (h1, h2) = split_tour(tour);
     let b1: Vec<StopInfo> = h1.iter().map(|&s| StopInfo::new(view.inst, s)).collect();
     let b2: Vec<StopInfo> = h2.iter().map(|&s| StopInfo::new(view.inst, s)).collect();

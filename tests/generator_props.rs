@@ -2,27 +2,17 @@
 //! its JSON file), follows the paper's windows, puts en-route vehicles in motion with passengers, and the
 //! same seed gives the same bytes.
 
+#[path = "common/nets.rs"]
+mod nets;
+
+use nets::{net_for, Net};
 use proptest::prelude::*;
-use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler, MIN_TRIP_S};
+use ridematch::generate::{generate_batch, BatchConfig, DemandModel, OdSampler, MIN_TRIP_S};
 use ridematch::io::parse_json;
 use ridematch::model::{Instance, InstanceFile, StopKind};
 use ridematch::network::{downtown, grid, TravelTimes};
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
-
-struct Net {
-    spec: String,
-    oracle: Arc<TravelTimes>,
-    uniform: OdSampler,
-    gravity: OdSampler,
-}
-
-fn net_for(spec: &str, net: &ridematch::network::RoadNetwork) -> Net {
-    let oracle = Arc::new(TravelTimes::free_flow(net).unwrap());
-    let uniform = OdSampler::new(net, &oracle, &DemandModel::Uniform).unwrap();
-    let gravity = OdSampler::new(net, &oracle, &DemandModel::Gravity(Gravity::default())).unwrap();
-    Net { spec: spec.into(), oracle, uniform, gravity }
-}
 
 /// The downtown oracle and samplers, built once for the whole file.
 fn downtown_net() -> &'static Net {

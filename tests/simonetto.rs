@@ -15,16 +15,20 @@
 mod line;
 
 use line::Line;
+#[path = "common/nets.rs"]
+mod nets;
+
+use nets::{net_for, Net};
 use proptest::prelude::*;
 use ridematch::check::check_solution;
-use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler};
+use ridematch::generate::{generate_batch, BatchConfig};
 use ridematch::matching::{by_name, solve, Settings};
 use ridematch::model::{Instance, NodeId, RequestId, Seconds, Solution, Stop, Timing, VehicleId};
 use ridematch::network::{downtown, grid, TravelTimes};
 use ridematch::routing::{best_route, insert_request, PlanView, RouteCost, SearchStats};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::{Arc, OnceLock};
+use std::sync::OnceLock;
 
 // ---------------------------------------------------------------------------------------------------
 // Helpers
@@ -324,20 +328,6 @@ fn example_h_rebalancing() {
 // ---------------------------------------------------------------------------------------------------
 // Generated batches
 // ---------------------------------------------------------------------------------------------------
-
-struct Net {
-    spec: String,
-    oracle: Arc<TravelTimes>,
-    uniform: OdSampler,
-    gravity: OdSampler,
-}
-
-fn net_for(spec: &str, net: &ridematch::network::RoadNetwork) -> Net {
-    let oracle = Arc::new(TravelTimes::free_flow(net).unwrap());
-    let uniform = OdSampler::new(net, &oracle, &DemandModel::Uniform).unwrap();
-    let gravity = OdSampler::new(net, &oracle, &DemandModel::Gravity(Gravity::default())).unwrap();
-    Net { spec: spec.into(), oracle, uniform, gravity }
-}
 
 /// Network `k`: 0..=3 small grids (3×3, 3×4, 4×4, 5×5; 20 s links), 4 downtown. Built once.
 fn network(k: usize) -> &'static Net {

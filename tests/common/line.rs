@@ -116,6 +116,12 @@ impl Line {
     /// # Panics
     /// When the instance is invalid (a bug in the test).
     pub fn build(&self) -> Instance {
+        self.try_build().expect("hand-built line instance is valid")
+    }
+
+    /// The instance, or why it is invalid (for generators that redraw).
+    #[allow(dead_code)]
+    pub fn try_build(&self) -> Result<Instance, ridematch::Error> {
         let file = InstanceFile {
             format: INSTANCE_FORMAT.into(),
             version: INSTANCE_VERSION,
@@ -126,6 +132,6 @@ impl Line {
             vehicles: self.vehicles.clone(),
             meta: BTreeMap::new(),
         };
-        Instance::new(file, line_oracle(self.lo, self.hi)).expect("hand-built line instance is valid")
+        Instance::new(file, line_oracle(self.lo, self.hi))
     }
 }

@@ -1,0 +1,214 @@
+//! The exact batch optimum (SPEC §4, BASELINES.md §3.2, Formulation A): set packing over every feasible
+//! request set per vehicle, each with its optimal route by exhaustive search, solved as an ILP in two
+//! phases (most pool requests served, then least total drive time) with a relative MIP gap of 0.
+//! Assigned requests stay with their vehicle (`committed_reassignable = false`).
+
+use super::{MatchOutcome, Matcher, Phases, Settings};
+use crate::model::{Instance, RequestId, Seconds, Stop, VehicleId};
+use crate::routing::{best_route, Holding, RouteCost};
+use crate::Error;
+use ridematch_solvers::lp::{ilp_backend, solve_ilp, IlpOptions, IlpStatus, LinearModel, Sense, VarSpec};
+use serde_json::json;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Settings of the exact solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactConfig {
+    /// `time_limit_s = T|unlimited` for each ILP phase.
+    pub time_limit_s: Option<f64>,
+    /// `max_columns = N`: refuse instances whose enumeration exceeds N columns (an error, not a guess).
+    pub max_columns: usize,
+}
+
+impl Default for ExactConfig {
+    fn default() -> Self {
+        ExactConfig { time_limit_s: None, max_columns: 200_000 }
+    }
+}
+
+impl ExactConfig {
+    /// Reads `time_limit_s` and `max_columns`.
+    pub fn from_settings(s: &Settings) -> Result<Self, Error> {
+        s.reject_unknown(&["time_limit_s", "max_columns"])?;
+        let d = ExactConfig::default();
+        let time_limit_s = match s.get("time_limit_s") {
+            None | Some("unlimited") => None,
+            Some(_) => {
+                let t: f64 = s.number("time_limit_s", 0.0)?;
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(Error::invalid("--set time_limit_s", "must be a positive number of seconds"));
+                }
+                Some(t)
+            }
+        };
+        Ok(ExactConfig { time_limit_s, max_columns: s.number("max_columns", d.max_columns)? })
+    }
+}
+
+/// A column: vehicle `k` serves pool set `set` (with its own commitments) by `plan`, driving `drive`.
+#[derive(Clone, Debug)]
+pub struct Column {
+    /// The vehicle.
+    pub vehicle: VehicleId,
+    /// Pool requests served, sorted.
+    pub set: Vec<RequestId>,
+    /// Optimal drive time of the route serving the vehicle's onboard, assigned and `set`.
+    pub drive: Seconds,
+    /// That route.
+    pub plan: Vec<Stop>,
+}
+
+/// Every feasible column of every vehicle. Candidates for `k` pass the lossless reachability filter
+/// `anchor_time + tt(anchor, O_r) ≤ q_r`; sets grow by one larger id at a time and, with the triangle
+/// inequality, a set is tried only if all its subsets one smaller are feasible (downward closure,
+/// BASELINES.md §0.6). Without the inequality every set is tried.
+///
+/// # Errors
+/// More than `max_columns` columns.
+pub fn enumerate_columns(inst: &Instance, max_columns: usize) -> Result<Vec<Column>, Error> {
+    let tt = inst.oracle();
+    let closure = tt.triangle_inequality();
+    let mut columns = Vec::new();
+    for veh in inst.vehicles() {
+        let own: Vec<RequestId> = veh.assigned.clone();
+        let cands: Vec<RequestId> = inst
+            .pool()
+            .iter()
+            .copied()
+            .filter(|&r| {
+                veh.anchor_time + tt.tt_or_inf(veh.anchor, inst.request(r).origin) <= inst.request(r).latest_departure
+            })
+            .collect();
+        let route = |set: &[RequestId]| {
+            let pickups: Vec<RequestId> = own.iter().chain(set).copied().collect();
+            best_route(inst, veh.id, &pickups, RouteCost::Drive)
+        };
+        let empty = route(&[]).expect("a valid instance's vehicles can serve their own commitments");
+        columns.push(Column { vehicle: veh.id, set: Vec::new(), drive: empty.cost, plan: empty.plan });
+        let mut feasible: BTreeSet<Vec<usize>> = BTreeSet::new();
+        feasible.insert(Vec::new());
+        let mut frontier: Vec<Vec<usize>> = vec![Vec::new()];
+        while !frontier.is_empty() {
+            let mut next = Vec::new();
+            for base in &frontier {
+                let start = base.last().map_or(0, |&x| x + 1);
+                for add in start..cands.len() {
+                    let mut set = base.clone();
+                    set.push(add);
+                    let subsets_ok = !closure
+                        || (0..set.len()).all(|skip| {
+                            let sub: Vec<usize> =
+                                set.iter().enumerate().filter(|&(i, _)| i != skip).map(|(_, &x)| x).collect();
+                            feasible.contains(&sub)
+                        });
+                    if !subsets_ok {
+                        continue;
+                    }
+                    let requests: Vec<RequestId> = set.iter().map(|&i| cands[i]).collect();
+                    if let Some(b) = route(&requests) {
+                        columns.push(Column { vehicle: veh.id, set: requests, drive: b.cost, plan: b.plan });
+                        if columns.len() > max_columns {
+                            return Err(Error::invalid(
+                                "--algo exact",
+                                format!("more than {max_columns} columns: the instance is too large for exact search"),
+                            ));
+                        }
+                        feasible.insert(set.clone());
+                        next.push(set);
+                    } else if !closure {
+                        // Without downward closure a superset may still be feasible: keep growing.
+                        next.push(set);
+                    }
+                }
+            }
+            frontier = next;
+        }
+    }
+    Ok(columns)
+}
+
+/// The exact matcher.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Exact {
+    /// Its settings.
+    pub config: ExactConfig,
+}
+
+impl Matcher for Exact {
+    fn name(&self) -> &'static str {
+        "exact"
+    }
+
+    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+        let mut phases = Phases::default();
+        let columns = phases.cost(|| enumerate_columns(inst, self.config.max_columns))?;
+        let pool_index: BTreeMap<RequestId, usize> = inst.pool().iter().enumerate().map(|(i, &r)| (r, i)).collect();
+        let opts = IlpOptions { time_limit_seconds: self.config.time_limit_s, exact: true, mip_gap: None };
+        let ilp_err = |e: ridematch_solvers::SolverError| Error::invalid("--algo exact", e.to_string());
+        let model = |phase2: Option<usize>| {
+            let mut m = LinearModel::default();
+            for c in &columns {
+                let cost = match phase2 {
+                    None => -(c.set.len() as f64),
+                    Some(_) => c.drive as f64,
+                };
+                m.add_var(VarSpec::binary(), cost);
+            }
+            let mut per_vehicle: Vec<Vec<(usize, f64)>> = vec![Vec::new(); inst.vehicles().len()];
+            let mut per_request: Vec<Vec<(usize, f64)>> = vec![Vec::new(); inst.pool().len()];
+            for (j, c) in columns.iter().enumerate() {
+                per_vehicle[c.vehicle.index()].push((j, 1.0));
+                for r in &c.set {
+                    per_request[pool_index[r]].push((j, 1.0));
+                }
+            }
+            for row in per_vehicle {
+                m.add_row(row, Sense::Eq, 1.0);
+            }
+            for row in per_request.into_iter().filter(|r| !r.is_empty()) {
+                m.add_row(row, Sense::Le, 1.0);
+            }
+            if let Some(n) = phase2 {
+                let served: Vec<(usize, f64)> =
+                    columns.iter().enumerate().map(|(j, c)| (j, c.set.len() as f64)).collect();
+                m.add_row(served, Sense::Eq, n as f64);
+            }
+            m
+        };
+        let r1 = phases.solution(|| solve_ilp(&model(None), &opts)).map_err(ilp_err)?;
+        let (status, values, served_bound) = if r1.status == IlpStatus::Optimal {
+            let n = (-r1.objective.unwrap_or(0.0)).round() as usize;
+            let r2 = phases.solution(|| solve_ilp(&model(Some(n)), &opts)).map_err(ilp_err)?;
+            if r2.values.is_empty() {
+                (r2.status, r1.values, n)
+            } else {
+                (r2.status, r2.values, n)
+            }
+        } else {
+            (r1.status, r1.values, usize::MAX)
+        };
+        if values.is_empty() {
+            return Err(Error::invalid("--algo exact", format!("the ILP ended {status:?} without a solution")));
+        }
+        let mut plans: Vec<Vec<Stop>> = inst.vehicles().iter().map(|v| v.plan.clone()).collect();
+        for (c, &x) in columns.iter().zip(&values) {
+            if x > 0.5 {
+                plans[c.vehicle.index()] = c.plan.clone();
+            }
+        }
+        let mut details = BTreeMap::new();
+        details.insert(
+            "exact".into(),
+            json!({
+                "columns": columns.len(),
+                "status": format!("{status:?}"),
+                "proven_optimal": status == IlpStatus::Optimal,
+                "served_optimum": (served_bound != usize::MAX).then_some(served_bound),
+                "objective": "lexicographic: most pool requests served, then least total drive time",
+                "backend": ilp_backend(),
+                "mip_gap": 0.0,
+            }),
+        );
+        Ok(MatchOutcome { plans, holding: Holding::Own, timing: phases.timing(), details, rebalancing: Vec::new() })
+    }
+}

@@ -280,6 +280,21 @@ impl Workspace {
         }
     }
 
+    /// After a shortest-path search of length `big_d`: every finalised column `j` (distance `d_j`) and
+    /// the row matched to it move their potentials by `d_j − big_d`, which keeps every reduced cost
+    /// non-negative and makes the path just found tight.
+    fn update_potentials(&self, big_d: i64, u: &mut [i64], v: &mut [i64], col_match: &[u32]) {
+        for &j in &self.finalized {
+            let j = j as usize;
+            let dj = self.dist[j];
+            v[j] += dj - big_d;
+            let k = col_match[j];
+            if k != NONE {
+                u[k as usize] += big_d - dj;
+            }
+        }
+    }
+
     fn reset(&mut self) {
         for &j in &self.touched {
             self.dist[j as usize] = INF;
@@ -382,15 +397,7 @@ fn row_by_row(costs: &SparseCosts) -> Option<Assignment> {
         ws.relax(costs, i, 0, u[i], &v, &col_match);
         let (sink, big_d) = ws.run(costs, &u, &v, &col_match)?;
         u[i] += big_d;
-        for &j in &ws.finalized {
-            let j = j as usize;
-            let dj = ws.dist[j];
-            v[j] += dj - big_d;
-            let k = col_match[j];
-            if k != NONE {
-                u[k as usize] += big_d - dj;
-            }
-        }
+        ws.update_potentials(big_d, &mut u, &mut v, &col_match);
         augment(&ws.pred, &mut row_match, &mut col_match, sink);
         ws.reset();
     }
@@ -512,15 +519,7 @@ fn all_free_rows(costs: &SparseCosts) -> Assignment {
             break;
         };
         free_u += big_d;
-        for &j in &ws.finalized {
-            let j = j as usize;
-            let dj = ws.dist[j];
-            v[j] += dj - big_d;
-            let k = col_match[j];
-            if k != NONE {
-                u[k as usize] += big_d - dj;
-            }
-        }
+        ws.update_potentials(big_d, &mut u, &mut v, &col_match);
         // Free rows were the sources at distance 0: all of them move to the new common potential.
         for &r in &free_rows {
             u[r] = free_u;

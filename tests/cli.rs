@@ -151,8 +151,8 @@ fn check_on_the_hand_made_fixtures() {
 fn generation_is_byte_identical_for_a_seed() {
     let dir = tempfile::tempdir().unwrap();
     for net in ["downtown", "grid:5x8"] {
-        let gen = |seed: &str, out: &Path| {
-            ok(&[
+        let args = |seed: &'static str| {
+            vec![
                 "generate",
                 "batch",
                 "--vehicles",
@@ -167,9 +167,12 @@ fn generation_is_byte_identical_for_a_seed() {
                 net,
                 "--seed",
                 seed,
-                "--out",
-                s(out),
-            ]);
+            ]
+        };
+        let gen = |seed: &'static str, out: &Path| {
+            let mut a = args(seed);
+            a.extend(["--out", s(out)]);
+            ok(&a);
             std::fs::read(out).unwrap()
         };
         let a = gen("42", &dir.path().join("a.json"));
@@ -178,22 +181,7 @@ fn generation_is_byte_identical_for_a_seed() {
         assert_eq!(a, b, "{net}: same seed, different bytes");
         assert_ne!(a, c, "{net}: different seeds, same bytes");
         // Without --out the same document goes to stdout.
-        let stdout = ok(&[
-            "generate",
-            "batch",
-            "--vehicles",
-            "6",
-            "--requests",
-            "9",
-            "--capacity",
-            "3",
-            "--enroute",
-            "0.5",
-            "--network",
-            net,
-            "--seed",
-            "42",
-        ]);
+        let stdout = ok(&args("42"));
         assert_eq!(stdout.as_bytes(), &a[..], "{net}: stdout differs from the file");
         let v: Value = serde_json::from_slice(&a).unwrap();
         assert_eq!(v["requests"].as_array().unwrap().iter().filter(|r| r["id"].as_u64().unwrap() < 9).count(), 9);

@@ -5,12 +5,9 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use ridematch::model::{
-    Instance, InstanceFile, NodeId, Request, RequestId, Stop, Vehicle, VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION,
-};
+use ridematch::model::{Instance, InstanceFile, NodeId, Request, RequestId, Stop, Vehicle, VehicleId};
 use ridematch::network::{grid, TravelTimes};
 use ridematch::routing::{best_route, insert_request, merge_tour, PlanView, RouteCost, SearchStats};
-use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::sync::Arc;
 
@@ -52,16 +49,7 @@ fn fixture(n: usize, seed: u64) -> Instance {
             plan: vec![],
         })
         .collect();
-    let file = InstanceFile {
-        format: INSTANCE_FORMAT.into(),
-        version: INSTANCE_VERSION,
-        network: "grid:30x30".into(),
-        now: 0,
-        dwell_s: 0,
-        requests,
-        vehicles,
-        meta: BTreeMap::new(),
-    };
+    let file = InstanceFile::new("grid:30x30", 0, requests, vehicles);
     Instance::new(file, oracle).unwrap()
 }
 

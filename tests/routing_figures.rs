@@ -2,15 +2,12 @@
 //! cases, on a line of 12 nodes (grid 1 × 12, 20 s per link) with loose windows so that every position
 //! of the search space is feasible.
 
-use ridematch::model::{
-    Instance, InstanceFile, NodeId, Request, RequestId, Stop, Vehicle, VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION,
-};
+use ridematch::model::{Instance, InstanceFile, NodeId, Request, RequestId, Stop, Vehicle, VehicleId};
 use ridematch::network::{grid, TravelTimes};
 use ridematch::routing::{
     check_plan, merge_tour, ordered_positions, paper_combinations, split_tour, Holding, PlanView, RouteCost,
     SearchStats, StopInfo,
 };
-use std::collections::BTreeMap;
 use std::sync::Arc;
 
 fn req(id: u32, o: u32, d: u32) -> Request {
@@ -40,16 +37,7 @@ fn vehicle(id: u32, anchor: u32, cap: u32, assigned: &[u32], plan: Vec<Stop>) ->
 
 fn instance(requests: Vec<Request>, vehicles: Vec<Vehicle>) -> Instance {
     let oracle = Arc::new(TravelTimes::free_flow(&grid(1, 12)).unwrap());
-    let file = InstanceFile {
-        format: INSTANCE_FORMAT.into(),
-        version: INSTANCE_VERSION,
-        network: "grid:1x12".into(),
-        now: 0,
-        dwell_s: 0,
-        requests,
-        vehicles,
-        meta: BTreeMap::new(),
-    };
+    let file = InstanceFile::new("grid:1x12", 0, requests, vehicles);
     Instance::new(file, oracle).unwrap()
 }
 

@@ -263,16 +263,12 @@ impl Planner<'_> {
         v.onboard = self.passengers.iter().filter(|p| p.1).map(|p| p.0.id).collect();
         v.assigned = self.passengers.iter().filter(|p| !p.1).map(|p| p.0.id).collect();
         v.plan = plan.to_vec();
-        let file = InstanceFile {
-            format: INSTANCE_FORMAT.into(),
-            version: INSTANCE_VERSION,
-            network: self.network_spec.into(),
-            now: self.now,
-            dwell_s: 0,
-            requests: self.passengers.iter().map(|p| p.0.clone()).collect(),
-            vehicles: vec![v],
-            meta: BTreeMap::new(),
-        };
+        let file = InstanceFile::new(
+            self.network_spec,
+            self.now,
+            self.passengers.iter().map(|p| p.0.clone()).collect(),
+            vec![v],
+        );
         let inst = Instance::new(file, Arc::clone(self.oracle)).ok()?;
         let v = inst.vehicle(VehicleId(0));
         crate::routing::check_plan(&inst, v.id, &v.plan, crate::routing::Holding::Own).ok().map(|s| s.route_duration)

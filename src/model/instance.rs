@@ -42,6 +42,22 @@ pub struct InstanceFile {
     pub meta: BTreeMap<String, serde_json::Value>,
 }
 
+impl InstanceFile {
+    /// A file of the current format and version, with no dwell and no provenance.
+    pub fn new(network: impl Into<String>, now: Seconds, requests: Vec<Request>, vehicles: Vec<Vehicle>) -> Self {
+        InstanceFile {
+            format: INSTANCE_FORMAT.into(),
+            version: INSTANCE_VERSION,
+            network: network.into(),
+            now,
+            dwell_s: 0,
+            requests,
+            vehicles,
+            meta: BTreeMap::new(),
+        }
+    }
+}
+
 /// A validated batch instance with its travel-time oracle.
 ///
 /// Built by [`Instance::new`], which rejects (naming the id and the value): a wrong format or version;

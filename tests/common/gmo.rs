@@ -14,7 +14,6 @@
 
 use ridematch::model::{
     Instance, InstanceFile, NodeId, Request, RequestId, Seconds, Solution, Stop, StopKind, Vehicle, VehicleId,
-    INSTANCE_FORMAT, INSTANCE_VERSION,
 };
 use ridematch::network::{Link, LinkClass, Node, RoadNetwork, TravelTimes};
 use serde_json::Value;
@@ -170,16 +169,7 @@ impl Hub {
                 }
             }
         }
-        let file = InstanceFile {
-            format: INSTANCE_FORMAT.into(),
-            version: INSTANCE_VERSION,
-            network: "test:hub".into(),
-            now: 0,
-            dwell_s: 0,
-            requests: self.requests,
-            vehicles: self.vehicles,
-            meta: BTreeMap::new(),
-        };
+        let file = InstanceFile::new("test:hub", 0, self.requests, self.vehicles);
         Instance::new(file, oracle).expect("hand-built instance is valid")
     }
 }

@@ -4,12 +4,8 @@
 //! `k` is position `lo + k`. Included by `tests/simonetto.rs` with `#[path]`.
 #![allow(dead_code)]
 
-use ridematch::model::{
-    Instance, InstanceFile, NodeId, Request, RequestId, Seconds, Stop, Vehicle, VehicleId, INSTANCE_FORMAT,
-    INSTANCE_VERSION,
-};
+use ridematch::model::{Instance, InstanceFile, NodeId, Request, RequestId, Seconds, Stop, Vehicle, VehicleId};
 use ridematch::network::{Link, LinkClass, Node, RoadNetwork, TravelTimes};
-use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// The line network `lo..=hi` with its oracle.
@@ -122,16 +118,12 @@ impl Line {
     /// The instance, or why it is invalid (for generators that redraw).
     #[allow(dead_code)]
     pub fn try_build(&self) -> Result<Instance, ridematch::Error> {
-        let file = InstanceFile {
-            format: INSTANCE_FORMAT.into(),
-            version: INSTANCE_VERSION,
-            network: format!("test:line:{}..{}", self.lo, self.hi),
-            now: self.now,
-            dwell_s: 0,
-            requests: self.requests.clone(),
-            vehicles: self.vehicles.clone(),
-            meta: BTreeMap::new(),
-        };
+        let file = InstanceFile::new(
+            format!("test:line:{}..{}", self.lo, self.hi),
+            self.now,
+            self.requests.clone(),
+            self.vehicles.clone(),
+        );
         Instance::new(file, line_oracle(self.lo, self.hi))
     }
 }

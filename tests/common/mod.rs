@@ -4,11 +4,9 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ridematch::model::{
-    Instance, InstanceFile, NodeId, Request, RequestId, Seconds, Stop, StopKind, Vehicle, VehicleId, INSTANCE_FORMAT,
-    INSTANCE_VERSION,
+    Instance, InstanceFile, NodeId, Request, RequestId, Seconds, Stop, StopKind, Vehicle, VehicleId,
 };
 use ridematch::network::{grid, Link, LinkClass, Node, RoadNetwork, TravelTimes};
-use std::collections::BTreeMap;
 use std::sync::{Arc, OnceLock};
 
 /// A 4 × 5 grid (20 s per link): exact shortest paths, so the triangle inequality holds.
@@ -183,16 +181,7 @@ pub fn build_case(seed: u64, spec: &CaseSpec, oracle: &Arc<TravelTimes>) -> Case
             plan: vec![],
         },
     ];
-    let file = InstanceFile {
-        format: INSTANCE_FORMAT.into(),
-        version: INSTANCE_VERSION,
-        network: "test".into(),
-        now,
-        dwell_s: 0,
-        requests,
-        vehicles,
-        meta: BTreeMap::new(),
-    };
+    let file = InstanceFile::new("test", now, requests, vehicles);
     let inst = Instance::new(file, Arc::clone(oracle)).expect("fixture instance is valid");
     Case { inst, plan, new, tour }
 }

@@ -2,7 +2,7 @@
 //! request–vehicle assignment) and Step 2 (maximum-weight matching on the vehicle graph to merge
 //! riders), until no request is left or Step 1 finds no feasible link.
 
-use super::step1::{self, AssignSolver, ExactRule, Fleet, LinkSpec, Reach};
+use super::step1::{self, ExactRule, Fleet, LinkSpec, Reach};
 use super::{MatchOutcome, Matcher, Phases, Settings};
 use crate::model::{Instance, RequestId, Seconds, VehicleId};
 use crate::routing::{merge_cost, merge_tour, Holding, PlanView, RouteCost, SearchStats};
@@ -30,16 +30,8 @@ pub enum MergeWeight {
     Savings,
 }
 
-/// How Step 1 solves assignment problem (5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Step1Solver {
-    /// [D] Exact shortest augmenting path (Hungarian): maximum cardinality, then minimum cost.
-    Hungarian,
-    /// The LP relaxation with clarabel, in two phases, after a tiny deterministic cost perturbation that
-    /// breaks ties (so the interior point lands on a vertex); integral by total unimodularity. Falls back
-    /// to the exact solver, recorded in the details, if the LP answer is not integral.
-    Lp,
-}
+/// How Step 1 solves assignment problem (5): the assignment shared with Simonetto's baseline.
+pub use super::step1::AssignSolver as Step1Solver;
 
 /// How z0 (an empty seat) and z3' (free seats) count occupancy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -196,10 +188,7 @@ impl Matcher for GmoMatch {
             incremental: cfg.cost == CostMode::Marginal,
             exact: ExactRule::Passengers(cfg.exhaustive_max_passengers),
         };
-        let solver = match cfg.step1 {
-            Step1Solver::Hungarian => AssignSolver::Hungarian,
-            Step1Solver::Lp => AssignSolver::Lp,
-        };
+        let solver = cfg.step1;
         let mut st = Fleet::new(inst);
         let mut phases = Phases::default();
         let mut stats = SearchStats::default();

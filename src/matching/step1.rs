@@ -162,9 +162,11 @@ pub(crate) fn links(
 /// How the assignment problem (5) is solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AssignSolver {
-    /// Exact shortest augmenting path (Hungarian): maximum cardinality, then minimum cost.
+    /// [D] Exact shortest augmenting path (Hungarian): maximum cardinality, then minimum cost.
     Hungarian,
-    /// The LP relaxation with clarabel (falls back to the exact solver if not integral).
+    /// The LP relaxation with clarabel, in two phases, after a tiny deterministic cost perturbation that
+    /// breaks ties (so the interior point lands on a vertex); integral by total unimodularity. Falls back
+    /// to the exact solver, recorded in the details, if the LP answer is not integral.
     Lp,
 }
 

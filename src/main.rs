@@ -101,7 +101,8 @@ struct SolveArgs {
     /// The instance file.
     #[arg(long)]
     instance: PathBuf,
-    /// The algorithm: gmomatch, or status-quo (every vehicle keeps its plan; serves no pool request).
+    /// The algorithm: gmomatch, simonetto, alonso-mora, exact, or status-quo (every vehicle keeps its plan;
+    /// serves no pool request).
     #[arg(long)]
     algo: String,
     /// Algorithm settings, `key=value` (repeatable), e.g. `--set cost=marginal`.

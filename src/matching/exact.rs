@@ -31,16 +31,7 @@ impl ExactConfig {
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
         s.reject_unknown(&["time_limit_s", "max_columns"])?;
         let d = ExactConfig::default();
-        let time_limit_s = match s.get("time_limit_s") {
-            None | Some("unlimited") => None,
-            Some(_) => {
-                let t: f64 = s.number("time_limit_s", 0.0)?;
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(Error::invalid("--set time_limit_s", "must be a positive number of seconds"));
-                }
-                Some(t)
-            }
-        };
+        let time_limit_s = s.seconds("time_limit_s", d.time_limit_s)?;
         Ok(ExactConfig { time_limit_s, max_columns: s.number("max_columns", d.max_columns)? })
     }
 }

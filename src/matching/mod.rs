@@ -2,6 +2,7 @@
 //! comparison runs on identical input. A matcher takes a validated batch and returns one plan per
 //! vehicle; [`solve`] then builds the solution and runs the independent checker on it.
 
+pub mod alonso_mora;
 pub mod exact;
 pub mod gmomatch;
 mod lp_assignment;
@@ -86,13 +87,16 @@ pub fn by_name(algo: &str, settings: &Settings) -> Result<Box<dyn Matcher>, Erro
         "gmomatch" => Ok(Box::new(gmomatch::GmoMatch::new(gmomatch::GmoConfig::from_settings(settings)?))),
         "exact" => Ok(Box::new(exact::Exact { config: exact::ExactConfig::from_settings(settings)? })),
         "simonetto" => Ok(Box::new(simonetto::Simonetto::new(simonetto::SimonettoConfig::from_settings(settings)?))),
+        "alonso-mora" => {
+            Ok(Box::new(alonso_mora::AlonsoMora::new(alonso_mora::AlonsoMoraConfig::from_settings(settings)?)))
+        }
         "status-quo" => {
             settings.reject_unknown(&[])?;
             Ok(Box::new(StatusQuo))
         }
         other => Err(Error::invalid(
             "--algo",
-            format!("unknown algorithm '{other}' (gmomatch, simonetto, exact, status-quo)"),
+            format!("unknown algorithm '{other}' (gmomatch, simonetto, alonso-mora, exact, status-quo)"),
         )),
     }
 }

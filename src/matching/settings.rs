@@ -57,6 +57,33 @@ impl Settings {
         }
     }
 
+    /// The value of `key` as a positive limit (`unlimited` is `None`), or `default`.
+    pub fn limit(&self, key: &str, default: Option<usize>) -> Result<Option<usize>, Error> {
+        match self.get(key) {
+            None => Ok(default),
+            Some("unlimited") => Ok(None),
+            Some(_) => match self.number(key, 0usize)? {
+                0 => Err(Error::invalid(format!("--set {key}"), "must be at least 1 (or unlimited)")),
+                k => Ok(Some(k)),
+            },
+        }
+    }
+
+    /// The value of `key` as a positive number of seconds (`unlimited` is `None`), or `default`.
+    pub fn seconds(&self, key: &str, default: Option<f64>) -> Result<Option<f64>, Error> {
+        match self.get(key) {
+            None => Ok(default),
+            Some("unlimited") => Ok(None),
+            Some(_) => {
+                let t: f64 = self.number(key, 0.0)?;
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(Error::invalid(format!("--set {key}"), "must be a positive number of seconds"));
+                }
+                Ok(Some(t))
+            }
+        }
+    }
+
     /// Fails on any key not in `known`.
     pub fn reject_unknown(&self, known: &[&str]) -> Result<(), Error> {
         match self.values.keys().find(|k| !known.contains(&k.as_str())) {

@@ -103,8 +103,8 @@ impl SimonettoConfig {
                 _ => Reach::FromAnchor,
             };
         }
-        c.max_candidates = limit(s, "max_candidates", c.max_candidates)?;
-        c.max_plan_stops = limit(s, "max_plan_stops", c.max_plan_stops)?;
+        c.max_candidates = s.limit("max_candidates", c.max_candidates)?;
+        c.max_plan_stops = s.limit("max_plan_stops", c.max_plan_stops)?;
         match (s.get("max_exact_stops"), s.get("exhaustive_max_passengers")) {
             (Some(_), Some(_)) => {
                 return Err(Error::invalid(
@@ -139,17 +139,6 @@ impl SimonettoConfig {
             "rounds": self.rounds,
             "rebalancing": self.rebalancing,
         })
-    }
-}
-
-fn limit(s: &Settings, key: &str, default: Option<usize>) -> Result<Option<usize>, Error> {
-    match s.get(key) {
-        None => Ok(default),
-        Some("unlimited") => Ok(None),
-        Some(_) => match s.number(key, 0usize)? {
-            0 => Err(Error::invalid(format!("--set {key}"), "must be at least 1 (or unlimited)")),
-            k => Ok(Some(k)),
-        },
     }
 }
 

@@ -1,0 +1,365 @@
+//! Step 3 (BASELINES.md §1.5), the assignment ILP: at most one trip per vehicle, each request served
+//! once or ignored at a penalty `c_ko`, must-serve requests never ignored. Started from the greedy
+//! assignment (largest trips first, cheapest first) and never worse than it; solved with a relative MIP
+//! gap of 0 unless the time limit stops it.
+//!
+//! The ILP separates into independent parts (the connected components of vehicles and requests joined
+//! by trips): each is solved alone, with one vehicle by enumeration, else by the `solvers` ILP backend.
+
+use crate::Error;
+use ridematch_solvers::lp::{ilp_backend, solve_ilp_from, IlpOptions, IlpStatus, LinearModel, Sense, VarSpec};
+use serde_json::json;
+use std::time::Instant;
+
+/// One edge `(v, T)` of the RTV graph, in indices.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TripEdge {
+    /// The vehicle.
+    pub vehicle: usize,
+    /// The requests of `T` (indices into the batch's requests).
+    pub requests: Vec<usize>,
+    /// `c_vT`.
+    pub cost: i64,
+    /// The status-quo edge `(v, A_v)` of a vehicle with assigned requests.
+    pub status_quo: bool,
+    /// Inserted without enumeration (greedy takes forced edges larger than `K_max` first).
+    pub forced: bool,
+}
+
+/// The ILP's data.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TripProblem {
+    /// Number of vehicles.
+    pub vehicles: usize,
+    /// Per request: whether it must stay served (`χ_r = 0`).
+    pub must: Vec<bool>,
+    /// The RTV edges.
+    pub edges: Vec<TripEdge>,
+    /// `K_max` (for the greedy's order).
+    pub k_max: usize,
+    /// The penalty per ignored request; `None`: lexicographic-safe per part.
+    pub c_ko: Option<i64>,
+}
+
+/// The chosen trips and how they were found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Selection {
+    /// Chosen edges, ascending.
+    pub chosen: Vec<usize>,
+    /// Requests served by the chosen edges.
+    pub served: usize,
+    /// Σ `c_vT` of the chosen edges.
+    pub cost: i64,
+    /// The greedy (or status-quo) start's served count and cost.
+    pub start: (usize, i64),
+    /// Independent parts, and how many were settled by enumeration, proven optimal by the ILP, stopped
+    /// by the time limit, or left at the start.
+    pub parts: usize,
+    /// See `parts`.
+    pub by_enumeration: usize,
+    /// See `parts`.
+    pub ilp_optimal: usize,
+    /// See `parts`.
+    pub ilp_time_limit: usize,
+    /// See `parts`.
+    pub at_start: usize,
+    /// Whether the start needed the must-serve repair.
+    pub must_repair: bool,
+    /// Whether the selection is proven optimal for the trips generated.
+    pub proven_optimal: bool,
+    /// Σ over parts of `cost + c_ko · ignored`, with each part's penalty.
+    pub objective: i64,
+    /// The same for the start.
+    pub start_objective: i64,
+}
+
+impl Selection {
+    /// The record written into the solution's details.
+    pub fn as_json(&self) -> serde_json::Value {
+        json!({
+            "served": self.served,
+            "cost": self.cost,
+            "objective": self.objective,
+            "greedy": { "served": self.start.0, "cost": self.start.1, "objective": self.start_objective,
+                        "must_serve_repair": self.must_repair },
+            "parts": self.parts,
+            "parts_by_enumeration": self.by_enumeration,
+            "parts_ilp_optimal": self.ilp_optimal,
+            "parts_ilp_time_limit": self.ilp_time_limit,
+            "parts_at_start": self.at_start,
+            "proven_optimal": self.proven_optimal,
+            "backend": ilp_backend(),
+            "mip_gap": 0.0,
+        })
+    }
+}
+
+/// The greedy assignment: forced edges larger than `K_max` first, then by size descending, cheapest
+/// first (ties by vehicle, then requests), taking an edge when its vehicle and requests are free. When
+/// it leaves a must-serve request out, the status-quo start instead: every status-quo edge, then the
+/// greedy on what is left (always feasible). Returns the chosen edges and whether the repair ran.
+pub fn greedy(p: &TripProblem) -> (Vec<usize>, bool) {
+    let mut order: Vec<usize> = (0..p.edges.len()).collect();
+    order.sort_by_key(|&e| {
+        let t = &p.edges[e];
+        let oversized = t.forced && t.requests.len() > p.k_max;
+        (!oversized, std::cmp::Reverse(t.requests.len()), t.cost, t.vehicle, t.requests.clone())
+    });
+    let fill = |mut chosen: Vec<usize>| {
+        let mut v_used = vec![false; p.vehicles];
+        let mut r_used = vec![false; p.must.len()];
+        for &e in &chosen {
+            v_used[p.edges[e].vehicle] = true;
+            p.edges[e].requests.iter().for_each(|&r| r_used[r] = true);
+        }
+        for &e in &order {
+            let t = &p.edges[e];
+            if !v_used[t.vehicle] && t.requests.iter().all(|&r| !r_used[r]) {
+                v_used[t.vehicle] = true;
+                t.requests.iter().for_each(|&r| r_used[r] = true);
+                chosen.push(e);
+            }
+        }
+        chosen.sort_unstable();
+        (chosen, r_used)
+    };
+    let (chosen, served) = fill(Vec::new());
+    if p.must.iter().zip(&served).all(|(&m, &s)| !m || s) {
+        return (chosen, false);
+    }
+    let status_quo: Vec<usize> = (0..p.edges.len()).filter(|&e| p.edges[e].status_quo).collect();
+    (fill(status_quo).0, true)
+}
+
+/// Solves the ILP within `time_limit_s` for the whole batch, part by part.
+///
+/// # Errors
+/// A failure of the ILP backend, or a problem whose must-serve requests no start covers (the caller
+/// broke the status-quo invariant).
+pub fn solve_trips(p: &TripProblem, time_limit_s: Option<f64>) -> Result<Selection, Error> {
+    let started = Instant::now();
+    let (start, must_repair) = greedy(p);
+    if !covers_must(p, &start) {
+        return Err(Error::invalid("--algo alonso-mora", "internal error: no start serves every must-serve request"));
+    }
+    let mut sel = Selection {
+        chosen: Vec::new(),
+        served: 0,
+        cost: 0,
+        start: totals(p, &start),
+        parts: 0,
+        by_enumeration: 0,
+        ilp_optimal: 0,
+        ilp_time_limit: 0,
+        at_start: 0,
+        must_repair,
+        proven_optimal: true,
+        objective: 0,
+        start_objective: 0,
+    };
+    for part in parts(p) {
+        sel.parts += 1;
+        let c_ko = p.c_ko.unwrap_or_else(|| safe_penalty(p, &part));
+        let part_start: Vec<usize> = start.iter().copied().filter(|e| part.edges.binary_search(e).is_ok()).collect();
+        let start_value = value(p, &part, &part_start, c_ko);
+        let remaining = time_limit_s.map(|t| t - started.elapsed().as_secs_f64());
+        let (chosen, proven) = if part.vehicles.len() == 1 {
+            sel.by_enumeration += 1;
+            (enumerate_one(p, &part, c_ko), true)
+        } else if remaining.is_some_and(|t| t <= 0.0) {
+            sel.at_start += 1;
+            (part_start.clone(), false)
+        } else {
+            let (found, status) = solve_part(p, &part, c_ko, &part_start, remaining)?;
+            match (found, status) {
+                (Some(x), IlpStatus::Optimal) if value(p, &part, &x, c_ko) <= start_value => {
+                    sel.ilp_optimal += 1;
+                    (x, true)
+                }
+                (Some(x), IlpStatus::TimeLimit) if value(p, &part, &x, c_ko) <= start_value => {
+                    sel.ilp_time_limit += 1;
+                    (x, false)
+                }
+                (_, status) => {
+                    if status == IlpStatus::TimeLimit {
+                        sel.ilp_time_limit += 1;
+                    } else {
+                        sel.at_start += 1;
+                    }
+                    (part_start.clone(), false)
+                }
+            }
+        };
+        sel.proven_optimal &= proven;
+        sel.objective += value(p, &part, &chosen, c_ko);
+        sel.start_objective += start_value;
+        sel.chosen.extend(chosen);
+    }
+    sel.chosen.sort_unstable();
+    (sel.served, sel.cost) = totals(p, &sel.chosen);
+    Ok(sel)
+}
+
+/// One independent part: its vehicles, requests and edges (each ascending).
+struct Part {
+    vehicles: Vec<usize>,
+    requests: Vec<usize>,
+    edges: Vec<usize>,
+}
+
+/// The connected components of vehicles and requests joined by edges; a request without any edge is
+/// a part of its own (it can only be ignored).
+fn parts(p: &TripProblem) -> Vec<Part> {
+    let n = p.vehicles + p.must.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(parent: &mut [usize], mut x: usize) -> usize {
+        while parent[x] != x {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        x
+    }
+    for t in &p.edges {
+        for &r in &t.requests {
+            let (a, b) = (find(&mut parent, t.vehicle), find(&mut parent, p.vehicles + r));
+            parent[a.max(b)] = a.min(b);
+        }
+    }
+    let mut index = vec![usize::MAX; n];
+    let mut out: Vec<Part> = Vec::new();
+    let mut part_of = |parent: &mut [usize], x: usize, out: &mut Vec<Part>| {
+        let root = find(parent, x);
+        if index[root] == usize::MAX {
+            index[root] = out.len();
+            out.push(Part { vehicles: Vec::new(), requests: Vec::new(), edges: Vec::new() });
+        }
+        index[root]
+    };
+    let has_edge: Vec<bool> = {
+        let mut h = vec![false; p.vehicles];
+        p.edges.iter().for_each(|t| h[t.vehicle] = true);
+        h
+    };
+    for v in (0..p.vehicles).filter(|&v| has_edge[v]) {
+        let k = part_of(&mut parent, v, &mut out);
+        out[k].vehicles.push(v);
+    }
+    for r in 0..p.must.len() {
+        let k = part_of(&mut parent, p.vehicles + r, &mut out);
+        out[k].requests.push(r);
+    }
+    for (e, t) in p.edges.iter().enumerate() {
+        let k = part_of(&mut parent, t.vehicle, &mut out);
+        out[k].edges.push(e);
+    }
+    out
+}
+
+/// `1 + Σ_v max(0, max_T c_vT)` over the part: serving one more request always outweighs any cost.
+fn safe_penalty(p: &TripProblem, part: &Part) -> i64 {
+    let mut best = vec![0i64; p.vehicles];
+    for &e in &part.edges {
+        let t = &p.edges[e];
+        best[t.vehicle] = best[t.vehicle].max(t.cost);
+    }
+    1 + part.vehicles.iter().map(|&v| best[v]).sum::<i64>()
+}
+
+/// `Σ c_vT + c_ko · ignored` of `chosen` within `part`.
+fn value(p: &TripProblem, part: &Part, chosen: &[usize], c_ko: i64) -> i64 {
+    let (served, cost) = totals(p, chosen);
+    cost + c_ko * (part.requests.len() - served) as i64
+}
+
+fn totals(p: &TripProblem, chosen: &[usize]) -> (usize, i64) {
+    chosen.iter().fold((0, 0), |(s, c), &e| (s + p.edges[e].requests.len(), c + p.edges[e].cost))
+}
+
+fn covers_must(p: &TripProblem, chosen: &[usize]) -> bool {
+    let mut served = vec![false; p.must.len()];
+    for &e in chosen {
+        p.edges[e].requests.iter().for_each(|&r| served[r] = true);
+    }
+    p.must.iter().zip(&served).all(|(&m, &s)| !m || s)
+}
+
+/// A part with one vehicle: the best single edge (or none) that serves every must-serve request.
+fn enumerate_one(p: &TripProblem, part: &Part, c_ko: i64) -> Vec<usize> {
+    let must: Vec<usize> = part.requests.iter().copied().filter(|&r| p.must[r]).collect();
+    let feasible = |e: &usize| must.iter().all(|r| p.edges[*e].requests.contains(r));
+    let none = must.is_empty().then(Vec::new);
+    let best = part.edges.iter().filter(|e| feasible(e)).min_by_key(|&&e| (value(p, part, &[e], c_ko), e)).copied();
+    match (best, none) {
+        (Some(e), Some(n)) if value(p, part, &n, c_ko) <= value(p, part, &[e], c_ko) => n,
+        (Some(e), _) => vec![e],
+        (None, n) => n.unwrap_or_default(),
+    }
+}
+
+/// The part's ILP, started from `start`: the chosen edges (when the backend returned a solution that
+/// rounds to a feasible selection) and the status.
+fn solve_part(
+    p: &TripProblem,
+    part: &Part,
+    c_ko: i64,
+    start: &[usize],
+    time_limit_s: Option<f64>,
+) -> Result<(Option<Vec<usize>>, IlpStatus), Error> {
+    let mut m = LinearModel::default();
+    let mut x0 = Vec::new();
+    for &e in &part.edges {
+        m.add_var(VarSpec::binary(), p.edges[e].cost as f64);
+        x0.push(if start.binary_search(&e).is_ok() { 1.0 } else { 0.0 });
+    }
+    let mut served_at_start = vec![false; p.must.len()];
+    for &e in start {
+        p.edges[e].requests.iter().for_each(|&r| served_at_start[r] = true);
+    }
+    let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); p.must.len()];
+    let mut per_vehicle: Vec<Vec<(usize, f64)>> = vec![Vec::new(); p.vehicles];
+    for (j, &e) in part.edges.iter().enumerate() {
+        per_vehicle[p.edges[e].vehicle].push((j, 1.0));
+        for &r in &p.edges[e].requests {
+            rows[r].push((j, 1.0));
+        }
+    }
+    for &v in &part.vehicles {
+        m.add_row(std::mem::take(&mut per_vehicle[v]), Sense::Le, 1.0);
+    }
+    for &r in &part.requests {
+        let mut row = std::mem::take(&mut rows[r]);
+        if !p.must[r] {
+            let chi = m.add_var(VarSpec::binary(), c_ko as f64);
+            x0.push(if served_at_start[r] { 0.0 } else { 1.0 });
+            row.push((chi, 1.0));
+        }
+        m.add_row(row, Sense::Eq, 1.0);
+    }
+    let opts = IlpOptions { time_limit_seconds: time_limit_s, exact: true, mip_gap: None };
+    let res = solve_ilp_from(&m, &opts, Some(&x0))
+        .map_err(|e| Error::invalid("--algo alonso-mora", format!("the trip ILP failed: {e}")))?;
+    if res.values.is_empty() {
+        return Ok((None, res.status));
+    }
+    let chosen: Vec<usize> = part.edges.iter().zip(&res.values).filter(|(_, &x)| x > 0.5).map(|(&e, _)| e).collect();
+    Ok((valid(p, part, &chosen).then_some(chosen), res.status))
+}
+
+/// Whether `chosen` is a selection: one edge per vehicle, disjoint requests, every must-serve request
+/// of its part served.
+fn valid(p: &TripProblem, part: &Part, chosen: &[usize]) -> bool {
+    let mut v_used = vec![false; p.vehicles];
+    let mut r_used = vec![false; p.must.len()];
+    for &e in chosen {
+        let t = &p.edges[e];
+        if std::mem::replace(&mut v_used[t.vehicle], true) {
+            return false;
+        }
+        for &r in &t.requests {
+            if std::mem::replace(&mut r_used[r], true) {
+                return false;
+            }
+        }
+    }
+    part.requests.iter().all(|&r| !p.must[r] || r_used[r])
+}

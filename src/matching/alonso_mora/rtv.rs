@@ -1,0 +1,118 @@
+//! Step 2 (BASELINES.md §1.4), one vehicle's part of the RTV graph: its feasible trips of size 1, 2, …
+//! up to `K_max`, a trip of size `k` tried only when every sub-trip of size `k − 1` is feasible (the
+//! sub-trip rule, lossless with the triangle inequality), each `k`-set generated once from the sub-trip
+//! that drops its largest request (canonical generation), plus the status-quo edge of a vehicle with
+//! assigned requests.
+
+use super::travel::Travel;
+use super::{Cut, Trip};
+use crate::model::{RequestId, Stop, VehicleId};
+use std::collections::{BTreeSet, HashMap};
+use std::time::{Duration, Instant};
+
+/// The caps of one vehicle's enumeration.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Limits {
+    /// `K_max`.
+    pub k_max: usize,
+    /// The per-vehicle time budget.
+    pub budget: Option<Duration>,
+    /// `max_trips_per_vehicle`.
+    pub max_trips: Option<usize>,
+}
+
+/// Vehicle `v`'s trips, starting from its RV edges `singles` (sorted by cost), and where the budget or
+/// the cap cut enumeration, if they did. Trips of each size are explored in increasing cost order, so
+/// that a cut keeps the most promising ones.
+pub(super) fn build_rtv(
+    travel: &Travel<'_>,
+    v: VehicleId,
+    singles: Vec<Trip>,
+    rr: &BTreeSet<(RequestId, RequestId)>,
+    limits: Limits,
+) -> (Vec<Trip>, Option<Cut>) {
+    let start = Instant::now();
+    let mut trips: Vec<Trip> = Vec::new();
+    // levels[k - 1]: trip of size k → index into `trips`.
+    let mut levels: Vec<HashMap<Vec<RequestId>, usize>> = Vec::new();
+    let mut cut = None;
+    let mut rv: Vec<RequestId> = singles.iter().map(|t| t.requests[0]).collect();
+    rv.sort_unstable();
+    if limits.k_max >= 1 && !singles.is_empty() {
+        levels.push(HashMap::new());
+        for t in singles {
+            if limits.max_trips.is_some_and(|m| trips.len() >= m) {
+                cut = Some(Cut::TripCap(1));
+                break;
+            }
+            levels[0].insert(t.requests.clone(), trips.len());
+            trips.push(t);
+        }
+    }
+    let mut size = 2;
+    while cut.is_none() && size <= limits.k_max && levels.len() == size - 1 {
+        let below = &levels[size - 2];
+        let mut bases: Vec<&Vec<RequestId>> = below.keys().collect();
+        bases.sort_by_key(|k| (trips[below[*k]].cost, *k));
+        let mut found: Vec<Trip> = Vec::new();
+        'bases: for base in bases {
+            let last = *base.last().expect("trips are not empty");
+            for &r in rv.iter().filter(|&&r| r > last) {
+                if size == 2 && !rr.contains(&(last, r)) {
+                    continue;
+                }
+                let mut set = base.clone();
+                set.push(r);
+                let closed = (0..set.len() - 1).all(|skip| {
+                    let sub: Vec<RequestId> =
+                        set.iter().enumerate().filter(|&(i, _)| i != skip).map(|(_, &x)| x).collect();
+                    below.contains_key(&sub)
+                });
+                if !closed {
+                    continue;
+                }
+                let sub_route = |s: &[RequestId]| below.get(s).map(|&i| trips[i].plan.as_slice());
+                if let Some((cost, plan)) = travel.trip(v, &set, sub_route) {
+                    found.push(Trip { vehicle: v, requests: set, cost, plan, forced: false });
+                }
+                if limits.budget.is_some_and(|b| start.elapsed() >= b) {
+                    cut = Some(Cut::TimeBudget(size));
+                    break 'bases;
+                }
+                if limits.max_trips.is_some_and(|m| trips.len() + found.len() >= m) {
+                    cut = Some(Cut::TripCap(size));
+                    break 'bases;
+                }
+            }
+        }
+        if found.is_empty() {
+            break;
+        }
+        let mut level = HashMap::new();
+        for t in found {
+            level.insert(t.requests.clone(), trips.len());
+            trips.push(t);
+        }
+        levels.push(level);
+        size += 1;
+    }
+    add_status_quo(travel, v, &levels, &mut trips);
+    (trips, cut)
+}
+
+/// The status-quo edge: a vehicle with assigned requests `A_v` keeps the trip `A_v` with its current
+/// plan unless enumeration found it, so that the must-serve rows of the ILP are always satisfiable.
+fn add_status_quo(travel: &Travel<'_>, v: VehicleId, levels: &[HashMap<Vec<RequestId>, usize>], trips: &mut Vec<Trip>) {
+    let veh = travel.inst.vehicle(v);
+    if veh.assigned.is_empty() {
+        return;
+    }
+    let mut a: Vec<RequestId> = veh.assigned.clone();
+    a.sort_unstable();
+    if levels.get(a.len() - 1).is_some_and(|l| l.contains_key(&a)) {
+        return;
+    }
+    let plan: Vec<Stop> = veh.plan.clone();
+    let cost = travel.plan_cost(v, &plan).expect("a valid instance's current plans are feasible");
+    trips.push(Trip { vehicle: v, requests: a, cost, plan, forced: true });
+}

@@ -1,0 +1,428 @@
+//! The Alonso-Mora baseline (`--algo alonso-mora`, BASELINES.md §1): the hand examples of §1.10 on a
+//! line metric, the lossless RTV against brute force, the ILP against brute force on abstract trip
+//! problems, AM configured as §3.5 against the exact optimum, and the §1.10 invariants on generated
+//! batches.
+
+#[path = "common/line.rs"]
+mod line;
+#[path = "common/nets.rs"]
+mod nets;
+#[path = "common/tiny.rs"]
+mod tiny;
+
+use line::Line;
+use nets::{net_for, Net};
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use ridematch::generate::{generate_batch, BatchConfig};
+use ridematch::matching::alonso_mora::{
+    greedy, solve_trips, trip_graph, AlonsoMora, AlonsoMoraConfig, TripEdge, TripProblem,
+};
+use ridematch::matching::exact::Exact;
+use ridematch::matching::{solve, Matcher};
+use ridematch::model::{Instance, RequestId, Seconds, Solution, Stop, VehicleId};
+use ridematch::network::downtown;
+use ridematch::routing::{best_route, check_plan, Holding, PlanView, RouteCost};
+use serde_json::json;
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::OnceLock;
+
+fn r(k: u32) -> RequestId {
+    RequestId(k)
+}
+
+fn v(k: u32) -> VehicleId {
+    VehicleId(k)
+}
+
+/// Lossless enumeration with the published delay cost (no caps, budgets or size limit).
+fn lossless() -> AlonsoMoraConfig {
+    AlonsoMoraConfig { cost: RouteCost::Delay, rebalancing: true, ..AlonsoMoraConfig::exact_equivalent() }
+}
+
+/// `(vehicle, requests) → cost` of every trip of the graph.
+fn trips(inst: &Instance, cfg: &AlonsoMoraConfig) -> BTreeMap<(u32, Vec<u32>), Seconds> {
+    let g = trip_graph(inst, cfg).unwrap();
+    g.trips.iter().map(|t| ((t.vehicle.0, t.requests.iter().map(|r| r.0).collect()), t.cost)).collect()
+}
+
+fn plan_of(sol: &Solution, veh: VehicleId) -> Vec<Stop> {
+    sol.vehicles
+        .iter()
+        .find(|s| s.id == veh)
+        .map(|s| s.stops.iter().map(|x| Stop { request: x.request, kind: x.kind }).collect())
+        .unwrap_or_default()
+}
+
+/// BASELINES.md §1.10 Example A: Ω = 3, Δ = 6, capacity 2; v1 at 0, v2 at 10, v3 at 30.
+fn example_a() -> (Line, Instance) {
+    let mut l = Line::new(0, 40, 0);
+    l.request(1, 5, 0, 3, 10);
+    l.request(2, 6, 0, 3, 10);
+    l.request(9, 4, 0, 3, 11);
+    l.request(12, 17, 0, 3, 11);
+    for at in [0, 10, 30] {
+        l.vehicle(at, 0, 2);
+    }
+    let inst = l.build();
+    (l, inst)
+}
+
+#[test]
+fn example_a_rv_rtv_ilp_and_rebalancing() {
+    let (l, inst) = example_a();
+    let cfg = AlonsoMoraConfig { c_ko: Some(1000), ..AlonsoMoraConfig::default() };
+    let g = trip_graph(&inst, &cfg).unwrap();
+    assert_eq!(g.rr_edges, 1, "only {{r1, r2}} is shareable");
+    let expected: BTreeMap<(u32, Vec<u32>), Seconds> =
+        [((0, vec![0]), 1), ((0, vec![1]), 2), ((0, vec![0, 1]), 3), ((1, vec![2]), 1), ((1, vec![3]), 2)]
+            .into_iter()
+            .collect();
+    assert_eq!(trips(&inst, &cfg), expected);
+    let pair = g.trips.iter().find(|t| t.requests.len() == 2).unwrap();
+    assert_eq!(pair.plan, vec![Stop::pickup(r(0)), Stop::pickup(r(1)), Stop::dropoff(r(0)), Stop::dropoff(r(1))]);
+
+    let sol = solve(&AlonsoMora::new(cfg), &inst).unwrap();
+    assert!(sol.verified);
+    let ilp = &sol.details["alonso_mora"]["ilp"];
+    assert_eq!(ilp["objective"], json!(1004));
+    assert_eq!(ilp["greedy"]["objective"], json!(1004), "the greedy finds the same selection");
+    assert_eq!(ilp["proven_optimal"], json!(true));
+    assert_eq!(sol.unserved, vec![r(3)]);
+    assert_eq!(plan_of(&sol, v(1)), vec![Stop::pickup(r(2)), Stop::dropoff(r(2))]);
+    // Rebalancing: the idle v3 goes to r4's origin, node 12 (18 s away).
+    assert_eq!(sol.details["rebalancing"], json!([[2, l.node(12).0]]));
+}
+
+/// Example B: two requests, capacity 1 then 2.
+#[test]
+fn example_b_capacity() {
+    for (cap, pair) in [(1, None), (2, Some(3))] {
+        let mut l = Line::new(0, 10, 0);
+        l.request(1, 3, 0, 3, 6);
+        l.request(2, 4, 0, 3, 6);
+        l.vehicle(0, 0, cap);
+        let t = trips(&l.build(), &lossless());
+        assert_eq!(t.get(&(0, vec![0, 1])).copied(), pair, "capacity {cap}");
+    }
+    let mut l = Line::new(0, 10, 0);
+    l.request(1, 3, 0, 3, 6);
+    l.request(2, 4, 0, 3, 6);
+    l.vehicle(0, 0, 2);
+    let cfg = AlonsoMoraConfig { cost: RouteCost::Drive, ..lossless() };
+    assert_eq!(trips(&l.build(), &cfg)[&(0, vec![0, 1])], 4, "drive 4 via P1 P2 D1 D2");
+}
+
+/// Example C: an onboard passenger and the seat it takes decide whether the new request fits. (With
+/// the passenger's deadline at 9 the passenger alone is late, which the instance validation rejects.)
+#[test]
+fn example_c_onboard_deadline() {
+    let build = |deadline: Seconds, cap: u32| {
+        let mut l = Line::new(0, 12, 0);
+        let p = l.request(0, 10, 0, 0, deadline);
+        l.request(3, 8, 0, 5, 9);
+        let veh = l.vehicle(0, 0, cap);
+        l.onboard(veh, p);
+        l.plan(veh, vec![Stop::dropoff(p)]);
+        l.try_build()
+    };
+    assert!(build(9, 2).is_err());
+    for (cap, expected) in [(2, Some(3)), (1, None)] {
+        let g = trip_graph(&build(12, cap).unwrap(), &lossless()).unwrap();
+        let t = g.trips.iter().find(|t| t.requests == vec![r(1)]);
+        assert_eq!(t.map(|t| t.cost), expected, "capacity {cap}");
+        if let Some(t) = t {
+            assert_eq!(t.plan, vec![Stop::pickup(r(1)), Stop::dropoff(r(1)), Stop::dropoff(r(0))]);
+        }
+    }
+}
+
+fn edge(vehicle: usize, requests: &[usize], cost: i64) -> TripEdge {
+    TripEdge { vehicle, requests: requests.to_vec(), cost, status_quo: false, forced: false }
+}
+
+/// Example E: the greedy serves 2 at objective 102, the ILP 3 at objective 9.
+#[test]
+fn example_e_greedy_below_ilp() {
+    let edges = vec![
+        edge(0, &[0], 1),
+        edge(0, &[1], 1),
+        edge(0, &[2], 1),
+        edge(0, &[0, 1], 2),
+        edge(0, &[1, 2], 5),
+        edge(1, &[0], 4),
+    ];
+    let p = TripProblem { vehicles: 2, must: vec![false; 3], edges, k_max: 2, c_ko: Some(100) };
+    assert_eq!(greedy(&p), (vec![3], false));
+    let sel = solve_trips(&p, None).unwrap();
+    assert_eq!((sel.chosen.clone(), sel.objective, sel.start_objective), (vec![4, 5], 9, 102));
+    assert!(sel.proven_optimal);
+    assert_eq!(sel.ilp_optimal, 1, "a part with two vehicles goes through the ILP");
+}
+
+/// Example F: a must-serve request wins over a cheaper free one.
+#[test]
+fn example_f_must_serve() {
+    let sq = TripEdge { status_quo: true, ..edge(0, &[1], 3) };
+    let free = TripProblem {
+        vehicles: 1,
+        must: vec![false, false],
+        edges: vec![edge(0, &[0], 1), sq],
+        k_max: 1,
+        c_ko: Some(100),
+    };
+    assert_eq!(solve_trips(&free, None).unwrap().objective, 101);
+    let must = TripProblem { must: vec![false, true], ..free.clone() };
+    let sel = solve_trips(&must, None).unwrap();
+    assert_eq!((sel.chosen, sel.objective), (vec![1], 103));
+    // The greedy alone would take the cheaper edge: the status-quo repair keeps r3 served.
+    assert_eq!(greedy(&must), (vec![1], true));
+}
+
+/// Example I: a committed request moves to another vehicle so that both are served.
+#[test]
+fn example_i_reassignment() {
+    let mut l = Line::new(-5, 10, 0);
+    let r1 = l.request(3, 6, 0, 4, 9);
+    let r2 = l.request(1, -3, 0, 4, 10);
+    let v1 = l.vehicle(0, 0, 2);
+    let v2 = l.vehicle(6, 0, 2);
+    l.assign(v1, r1);
+    l.plan(v1, vec![Stop::pickup(r1), Stop::dropoff(r1)]);
+    let inst = l.build();
+    let t = trips(&inst, &lossless());
+    assert_eq!(t.get(&(0, vec![0])), Some(&3));
+    assert_eq!(t.get(&(0, vec![1])), Some(&1));
+    assert_eq!(t.get(&(1, vec![0])), Some(&3));
+    assert!(!t.contains_key(&(0, vec![0, 1])), "no RR edge: v1 cannot carry both");
+    let sol = solve(&AlonsoMora::default(), &inst).unwrap();
+    assert!(sol.verified && sol.assigned_reassignable);
+    assert_eq!(plan_of(&sol, v1), vec![Stop::pickup(r2), Stop::dropoff(r2)]);
+    assert_eq!(plan_of(&sol, v2), vec![Stop::pickup(r1), Stop::dropoff(r1)]);
+    assert_eq!(sol.details["alonso_mora"]["ilp"]["cost"], json!(4));
+}
+
+/// Example H: rebalancing two idle vehicles to two unserved origins, then only one idle vehicle.
+#[test]
+fn example_h_rebalancing() {
+    for vehicles in [vec![30, 0], vec![30]] {
+        let mut l = Line::new(0, 40, 0);
+        // Unreachable in time by anyone: pickups within 1 s at 12 and 20.
+        l.request(12, 14, 0, 1, 10);
+        l.request(20, 22, 0, 1, 10);
+        for &at in &vehicles {
+            l.vehicle(at, 0, 2);
+        }
+        let sol = solve(&AlonsoMora::default(), &l.build()).unwrap();
+        let expected = if vehicles.len() == 2 {
+            json!([[0, l.node(20).0], [1, l.node(12).0]])
+        } else {
+            json!([[0, l.node(20).0]])
+        };
+        assert_eq!(sol.details["rebalancing"], expected);
+        let off = AlonsoMoraConfig { rebalancing: false, ..AlonsoMoraConfig::default() };
+        assert!(!solve(&AlonsoMora::new(off), &l.build()).unwrap().details.contains_key("rebalancing"));
+    }
+}
+
+/// Every non-empty request set each vehicle can serve (with its onboard passengers), with its
+/// incremental cost, by exhaustive search over all subsets.
+fn brute_force_trips(inst: &Instance, cost: RouteCost) -> BTreeMap<(u32, Vec<u32>), Seconds> {
+    let mut all: Vec<RequestId> = inst.pool().to_vec();
+    inst.vehicles().iter().for_each(|v| all.extend(&v.assigned));
+    all.sort_unstable();
+    let mut out = BTreeMap::new();
+    for veh in inst.vehicles() {
+        let base = best_route(inst, veh.id, &[], cost).unwrap().cost;
+        for mask in 1u32..(1 << all.len()) {
+            let set: Vec<RequestId> = (0..all.len()).filter(|k| mask >> k & 1 == 1).map(|k| all[k]).collect();
+            if let Some(b) = best_route(inst, veh.id, &set, cost) {
+                out.insert((veh.id.0, set.iter().map(|r| r.0).collect()), b.cost - base);
+            }
+        }
+    }
+    out
+}
+
+/// An instance of the §3.7 generator without assigned requests (the §3.5 reduction's setting).
+fn tiny_uncommitted(seed: u64) -> Instance {
+    (0..)
+        .map(|k| tiny::tiny(seed.wrapping_add(k)))
+        .find(|i| i.vehicles().iter().all(|v| v.assigned.is_empty()))
+        .unwrap()
+}
+
+/// `(served pool requests, total drive)` of a solution whose plans may serve reassigned requests.
+fn served_drive(inst: &Instance, sol: &Solution) -> (usize, Seconds) {
+    let drive = inst
+        .vehicles()
+        .iter()
+        .map(|v| check_plan(inst, v.id, &plan_of(sol, v.id), Holding::Reassignable).unwrap().drive_time)
+        .sum();
+    (sol.served_count, drive)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// Lossless RTV: with no caps, budgets or size limit, the trip edges are exactly the feasible
+    /// (vehicle, request set) pairs, costs included, for each cost functional.
+    #[test]
+    fn rtv_is_lossless(seed in any::<u64>(), k in 0usize..3) {
+        let inst = tiny::tiny(seed);
+        let cost = [RouteCost::Delay, RouteCost::Drive, RouteCost::Duration][k];
+        let cfg = AlonsoMoraConfig { cost, ..lossless() };
+        prop_assert_eq!(trips(&inst, &cfg), brute_force_trips(&inst, cost));
+    }
+
+    /// BASELINES.md §3.5: configured as the exact problem (incremental drive, no caps, lexicographic
+    /// penalty), AM's optimum equals Formulation A's on (served, total drive).
+    #[test]
+    fn exact_configuration_equals_exact(seed in any::<u64>()) {
+        let inst = tiny_uncommitted(seed);
+        let am = solve(&AlonsoMora::new(AlonsoMoraConfig::exact_equivalent()), &inst).unwrap();
+        let ex = solve(&Exact::default(), &inst).unwrap();
+        prop_assert!(am.verified);
+        prop_assert_eq!(&am.details["alonso_mora"]["ilp"]["proven_optimal"], &json!(true));
+        prop_assert_eq!(served_drive(&inst, &am), tiny::served_drive(&inst, &ex));
+    }
+}
+
+/// A random abstract trip problem: 1–3 vehicles, 1–4 requests, up to 9 edges, some must-serve
+/// requests each covered by a status-quo edge.
+fn random_problem(seed: u64) -> TripProblem {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (nv, nr) = (rng.gen_range(1..=3), rng.gen_range(1..=4));
+    let mut edges = Vec::new();
+    let mut must = vec![false; nr];
+    let mut taken = vec![false; nr];
+    for veh in 0..nv {
+        if rng.gen_bool(0.3) {
+            let free: Vec<usize> = (0..nr).filter(|&q| !taken[q]).collect();
+            if let Some(&q) = free.first() {
+                taken[q] = true;
+                must[q] = true;
+                edges.push(TripEdge { status_quo: true, ..edge(veh, &[q], rng.gen_range(0..20)) });
+            }
+        }
+    }
+    for _ in 0..rng.gen_range(0..=7) {
+        let mut set: Vec<usize> = (0..nr).filter(|_| rng.gen_bool(0.4)).collect();
+        if set.is_empty() {
+            set.push(rng.gen_range(0..nr));
+        }
+        edges.push(edge(rng.gen_range(0..nv), &set, rng.gen_range(0..20)));
+    }
+    let c_ko = if rng.gen_bool(0.5) { None } else { Some(rng.gen_range(1..40)) };
+    TripProblem { vehicles: nv, must, edges, k_max: 4, c_ko }
+}
+
+/// The optimum by trying every subset of edges: `Σ c + c_ko · ignored`, `c_ko` the problem's or the
+/// lexicographic-safe one (then compared lexicographically).
+fn brute_force_selection(p: &TripProblem) -> (usize, i64) {
+    let mut best: Option<(usize, i64)> = None;
+    for mask in 0u32..(1 << p.edges.len()) {
+        let chosen: Vec<usize> = (0..p.edges.len()).filter(|e| mask >> e & 1 == 1).collect();
+        let vs: BTreeSet<usize> = chosen.iter().map(|&e| p.edges[e].vehicle).collect();
+        let rs: Vec<usize> = chosen.iter().flat_map(|&e| p.edges[e].requests.clone()).collect();
+        let rset: BTreeSet<usize> = rs.iter().copied().collect();
+        if vs.len() < chosen.len()
+            || rset.len() < rs.len()
+            || (0..p.must.len()).any(|q| p.must[q] && !rset.contains(&q))
+        {
+            continue;
+        }
+        let cost: i64 = chosen.iter().map(|&e| p.edges[e].cost).sum();
+        let key = (rset.len(), cost);
+        let better = |a: (usize, i64), b: (usize, i64)| match p.c_ko {
+            Some(k) => a.1 + k * ((p.must.len() - a.0) as i64) < b.1 + k * ((p.must.len() - b.0) as i64),
+            None => a.0 > b.0 || (a.0 == b.0 && a.1 < b.1),
+        };
+        if best.is_none_or(|b| better(key, b)) {
+            best = Some(key);
+        }
+    }
+    best.unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1500))]
+
+    /// The ILP (by parts, enumeration or the backend) is optimal, proven, and never worse than the
+    /// greedy start.
+    #[test]
+    fn trip_ilp_is_optimal(seed in any::<u64>()) {
+        let p = random_problem(seed);
+        let sel = solve_trips(&p, None).unwrap();
+        prop_assert!(sel.proven_optimal);
+        prop_assert!(sel.objective <= sel.start_objective);
+        let best = brute_force_selection(&p);
+        match p.c_ko {
+            None => prop_assert_eq!((sel.served, sel.cost), best),
+            Some(k) => {
+                let value = |(s, c): (usize, i64)| c + k * (p.must.len() - s) as i64;
+                prop_assert_eq!(value((sel.served, sel.cost)), value(best));
+            }
+        }
+    }
+}
+
+fn downtown_net() -> &'static Net {
+    static NET: OnceLock<Net> = OnceLock::new();
+    NET.get_or_init(|| net_for("downtown", &downtown()))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(60))]
+
+    /// BASELINES.md §1.10 invariants on generated downtown batches with en-route vehicles: plans pass
+    /// the checker (each request at most once, every must-serve request served), stored trip costs
+    /// equal recomputed ones, the sub-trip closure holds for every non-forced trip, and the ILP is never
+    /// worse than the greedy.
+    #[test]
+    fn invariants_on_generated_batches(
+        seed in any::<u64>(), vehicles in 1usize..12, requests in 0usize..16, capacity in 1u32..5, enroute in 0.0f64..1.0,
+        gravity: bool,
+    ) {
+        let net = downtown_net();
+        let cfg = BatchConfig { vehicles, requests, capacity, enroute, seed, ..BatchConfig::default() };
+        let sampler = if gravity { &net.gravity } else { &net.uniform };
+        let inst = generate_batch(&net.spec, &net.oracle, sampler, &cfg).unwrap();
+        let am = AlonsoMoraConfig { rtv_time_budget_s: None, ..AlonsoMoraConfig::default() };
+        let g = trip_graph(&inst, &am).unwrap();
+        let keys: BTreeSet<(VehicleId, Vec<RequestId>)> = g.trips.iter().map(|t| (t.vehicle, t.requests.clone())).collect();
+        for t in &g.trips {
+            let view = PlanView::new(&inst, t.vehicle, &t.plan);
+            prop_assert!(check_plan(&inst, t.vehicle, &t.plan, Holding::Reassignable).is_ok());
+            prop_assert_eq!(view.unwrap().cost(RouteCost::Delay) - g.empty[t.vehicle.index()].0, t.cost);
+            if !t.forced && t.requests.len() >= 2 {
+                for skip in 0..t.requests.len() {
+                    let mut sub = t.requests.clone();
+                    sub.remove(skip);
+                    prop_assert!(keys.contains(&(t.vehicle, sub)));
+                }
+            }
+        }
+        let sol = solve(&AlonsoMora::new(am), &inst).unwrap();
+        prop_assert!(sol.verified);
+        let ilp = &sol.details["alonso_mora"]["ilp"];
+        prop_assert!(ilp["objective"].as_i64() <= ilp["greedy"]["objective"].as_i64());
+        let must: Vec<RequestId> = inst.vehicles().iter().flat_map(|v| v.assigned.clone()).collect();
+        let picked: BTreeSet<RequestId> =
+            sol.vehicles.iter().flat_map(|s| s.stops.iter().map(|x| x.request)).collect();
+        prop_assert!(must.iter().all(|q| picked.contains(q)));
+    }
+}
+
+/// Same input, same output: the matcher is deterministic when no budget cuts.
+#[test]
+fn deterministic() {
+    let net = downtown_net();
+    let cfg = BatchConfig { vehicles: 20, requests: 30, capacity: 4, enroute: 0.5, seed: 7, ..BatchConfig::default() };
+    let inst = generate_batch(&net.spec, &net.oracle, &net.gravity, &cfg).unwrap();
+    let am = AlonsoMora::new(AlonsoMoraConfig { rtv_time_budget_s: None, ..AlonsoMoraConfig::default() });
+    let (a, b) = (am.run(&inst).unwrap(), am.run(&inst).unwrap());
+    assert_eq!(a.plans, b.plans);
+    assert_eq!(a.rebalancing, b.rebalancing);
+}

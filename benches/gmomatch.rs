@@ -5,21 +5,15 @@
 //! - `city/*`: `grid:60x60`, 3000 vehicles (half en route), 300 requests, capacity 10, f = 5 min, with
 //!   `max_candidates` 30 and unlimited.
 
+#[path = "common/mod.rs"]
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion};
-use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler};
 use ridematch::matching::gmomatch::{GmoConfig, GmoMatch};
 use ridematch::matching::simonetto::{paper_config, Simonetto};
 use ridematch::matching::Matcher;
 use ridematch::model::Instance;
-use ridematch::network::{downtown, grid, TravelTimes};
 use std::hint::black_box;
-use std::sync::Arc;
-
-fn batch(spec: &str, net: ridematch::network::RoadNetwork, model: DemandModel, cfg: BatchConfig) -> Instance {
-    let oracle = Arc::new(TravelTimes::free_flow(&net).unwrap());
-    let sampler = OdSampler::new(&net, &oracle, &model).unwrap();
-    generate_batch(spec, &oracle, &sampler, &cfg).unwrap()
-}
 
 fn report(name: &str, m: &dyn Matcher, inst: &Instance) {
     let out = m.run(inst).unwrap();
@@ -32,18 +26,8 @@ fn report(name: &str, m: &dyn Matcher, inst: &Instance) {
 }
 
 fn cases(c: &mut Criterion) {
-    let paper = batch(
-        "downtown",
-        downtown(),
-        DemandModel::Gravity(Gravity::default()),
-        BatchConfig { vehicles: 290, requests: 46, capacity: 4, enroute: 0.5, seed: 11, ..BatchConfig::default() },
-    );
-    let city = batch(
-        "grid:60x60",
-        grid(60, 60),
-        DemandModel::Uniform,
-        BatchConfig { vehicles: 3000, requests: 300, capacity: 10, enroute: 0.5, seed: 11, ..BatchConfig::default() },
-    );
+    let paper = common::paper(4);
+    let city = common::city(10);
     let gmo = GmoMatch::new(GmoConfig::default());
     let gmo30 = GmoMatch::new(GmoConfig { max_candidates: Some(30), ..GmoConfig::default() });
     let smg = Simonetto::new(paper_config());

@@ -32,7 +32,19 @@ pub struct BestRoute {
 /// # Panics
 /// More than [`MAX_EXHAUSTIVE_REQUESTS`] requests in all, or a request in `pickups` twice.
 pub fn best_route(inst: &Instance, v: VehicleId, pickups: &[RequestId], cost: RouteCost) -> Option<BestRoute> {
-    search(inst, v, pickups.iter().copied(), cost, true)
+    search(inst, v, pickups.iter().copied(), cost, true, Seconds::MAX)
+}
+
+/// [`best_route`] among routes cheaper than `bound` (a known feasible cost, such as an insertion's):
+/// `None` when no route costs less. The bound only prunes, so a route found is the optimum.
+pub fn best_route_below(
+    inst: &Instance,
+    v: VehicleId,
+    pickups: &[RequestId],
+    cost: RouteCost,
+    bound: Seconds,
+) -> Option<BestRoute> {
+    search(inst, v, pickups.iter().copied(), cost, true, bound)
 }
 
 /// [`best_route`]'s cost alone (no plan is built): the same search and value.
@@ -42,7 +54,7 @@ pub fn best_route_cost(
     pickups: impl Iterator<Item = RequestId>,
     cost: RouteCost,
 ) -> Option<Seconds> {
-    search(inst, v, pickups, cost, false).map(|b| b.cost)
+    search(inst, v, pickups, cost, false, Seconds::MAX).map(|b| b.cost)
 }
 
 thread_local! {
@@ -64,6 +76,7 @@ fn search(
     pickups: impl Iterator<Item = RequestId>,
     cost: RouteCost,
     want_plan: bool,
+    bound: Seconds,
 ) -> Option<BestRoute> {
     let veh = inst.vehicle(v);
     let m = veh.onboard.len();
@@ -98,7 +111,7 @@ fn search(
         dwell: inst.dwell(),
         t0: veh.anchor_time,
         all,
-        best: Seconds::MAX,
+        best: bound,
         bufs,
         expanded: 0,
     };
@@ -106,7 +119,7 @@ fn search(
     if load <= s.cap {
         s.dfs(veh.anchor, veh.anchor_time, load, onboard_mask, 0, 0, 0);
     }
-    let found = (s.best < Seconds::MAX).then(|| BestRoute {
+    let found = (s.best < bound).then(|| BestRoute {
         cost: s.best,
         plan: if want_plan { s.bufs.best_plan.clone() } else { Vec::new() },
         expanded: s.expanded,

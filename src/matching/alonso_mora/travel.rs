@@ -4,7 +4,9 @@
 //! incremental over `σ*(v, ∅)`, the onboard-only route.
 
 use crate::model::{Instance, RequestId, Seconds, Stop, StopKind, VehicleId};
-use crate::routing::{best_route, insert_request, PlanView, RouteCost, SearchStats, MAX_EXHAUSTIVE_REQUESTS};
+use crate::routing::{
+    best_route, best_route_below, insert_request, PlanView, RouteCost, SearchStats, MAX_EXHAUSTIVE_REQUESTS,
+};
 use crate::Error;
 use rayon::prelude::*;
 
@@ -73,8 +75,9 @@ impl<'a> Travel<'a> {
         2 * size + m <= self.max_exact_stops && size + m <= MAX_EXHAUSTIVE_REQUESTS
     }
 
-    /// `travel(v, T)`: exact when [`Self::is_exact`]; otherwise the cheapest insertion of some `x ∈ T`
-    /// into the route of `T \ {x}` given by `sub` (`None` for a sub-trip without a route).
+    /// `travel(v, T)`: the cheapest insertion of some `x ∈ T` into the route of `T \ {x}` given by `sub`
+    /// (`None` for a sub-trip without a route); when [`Self::is_exact`], the exhaustive optimum, with
+    /// that insertion's cost as the bound that prunes the search (the optimum either way).
     pub fn trip<'s>(
         &self,
         v: VehicleId,
@@ -82,9 +85,24 @@ impl<'a> Travel<'a> {
         sub: impl Fn(&[RequestId]) -> Option<&'s [Stop]>,
     ) -> Option<Route> {
         let base = self.empty(v).0;
-        if self.is_exact(v, trip.len()) {
-            return best_route(self.inst, v, trip, self.cost).map(|b| (b.cost - base, b.plan));
+        let inserted = self.insertion(v, trip, sub);
+        if !self.is_exact(v, trip.len()) {
+            return inserted;
         }
+        let bound = inserted.as_ref().map_or(Seconds::MAX, |r| r.0 + base);
+        match best_route_below(self.inst, v, trip, self.cost, bound) {
+            Some(b) => Some((b.cost - base, b.plan)),
+            None => inserted,
+        }
+    }
+
+    fn insertion<'s>(
+        &self,
+        v: VehicleId,
+        trip: &[RequestId],
+        sub: impl Fn(&[RequestId]) -> Option<&'s [Stop]>,
+    ) -> Option<Route> {
+        let base = self.empty(v).0;
         let mut best: Option<Route> = None;
         let mut stats = SearchStats::default();
         let mut rest = Vec::with_capacity(trip.len());

@@ -1,0 +1,54 @@
+//! Alonso-Mora per update (BASELINES.md §1) at paper scale (`downtown`, 290 vehicles, 46 requests)
+//! and city scale (`grid:60x60`, 3000 vehicles, 300 requests), capacity 4 and 10, default settings
+//! (RV cap 30, 0.2 s RTV budget per vehicle, 20 s ILP limit), with the trips enumerated, the budget
+//! cuts and the time of each phase printed once per case. The ILP backend is the build's
+//! (`--features highs` for HiGHS).
+
+#[path = "common/mod.rs"]
+mod common;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use ridematch::matching::alonso_mora::AlonsoMora;
+use ridematch::matching::Matcher;
+use ridematch::model::Instance;
+use std::hint::black_box;
+
+fn report(name: &str, inst: &Instance) {
+    let out = AlonsoMora::default().run(inst).unwrap();
+    let d = &out.details["alonso_mora"];
+    eprintln!(
+        "{name} [{}]: requests {} (must {}), trips {} {}, budget cuts {}, rv {:.3} s, rtv {:.3} s, ilp {:.3} s \
+         (proven {}), served {}",
+        d["ilp"]["backend"],
+        d["requests"],
+        d["must_serve"],
+        d["trips"],
+        d["trips_by_size"],
+        d["budget_cuts"].as_array().map_or(0, Vec::len),
+        d["timing_s"]["rv"].as_f64().unwrap_or(0.0),
+        d["timing_s"]["rtv"].as_f64().unwrap_or(0.0),
+        d["timing_s"]["ilp"].as_f64().unwrap_or(0.0),
+        d["ilp"]["proven_optimal"],
+        d["ilp"]["served"],
+    );
+}
+
+fn cases(c: &mut Criterion) {
+    let mut g = c.benchmark_group("alonso_mora");
+    g.sample_size(10);
+    for (scale, cap, inst) in [
+        ("paper", 4, common::paper(4)),
+        ("paper", 10, common::paper(10)),
+        ("city", 4, common::city(4)),
+        ("city", 10, common::city(10)),
+    ] {
+        let name = format!("{scale}/capacity={cap}");
+        report(&name, &inst);
+        let am = AlonsoMora::default();
+        g.bench_function(&name, |b| b.iter(|| am.run(black_box(&inst)).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, cases);
+criterion_main!(benches);

@@ -37,6 +37,8 @@ pub mod io;
 pub mod matching;
 pub mod model;
 pub mod network;
+pub mod report;
 pub mod routing;
+pub mod study;
 
 pub use error::Error;

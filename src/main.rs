@@ -51,12 +51,37 @@ enum Command {
         #[arg(long)]
         max_cardinality: bool,
     },
+    /// The optimality-gap study: every heuristic against the proven batch optimum on generated instance
+    /// families (LP bound beyond the exact range); tables, figures and summary.json in --out.
+    Gap(GapArgs),
     /// Describe a network: nodes, links, zones, reachability, demand.
     Network {
         /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
         #[arg(long, default_value = "downtown")]
         network: String,
     },
+}
+
+#[derive(clap::Args)]
+struct GapArgs {
+    /// Output directory.
+    #[arg(long, default_value = "reports/gap")]
+    out: PathBuf,
+    /// Instances per family.
+    #[arg(long, default_value_t = 5)]
+    instances: usize,
+    /// Base seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Time limit of each exact ILP phase, seconds.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 60.0)]
+    exact_time_limit: f64,
+    /// Penalty per unserved request in the weighted objective, seconds.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1800)]
+    penalty: i64,
+    /// A small study (sizes 2x4 and 3x6, one LP-bound family, one variation) for smoke tests.
+    #[arg(long)]
+    quick: bool,
 }
 
 #[derive(Subcommand)]
@@ -85,7 +110,8 @@ struct BatchArgs {
     /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
     #[arg(long, default_value = "downtown")]
     network: String,
-    /// Demand: auto (TNTP trips where present, gravity on downtown, else uniform), uniform, od, gravity.
+    /// Demand: auto (TNTP trips where present, gravity on downtown, else uniform), uniform, od, gravity,
+    /// hotspots (first/last-mile trips to and from 4 stations).
     #[arg(long, default_value = "auto")]
     demand: String,
     /// RNG seed.
@@ -165,6 +191,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Command::Assign { file, format } => assign(&file, &format),
         Command::Match { file, max_cardinality } => match_file(&file, max_cardinality),
+        Command::Gap(a) => gap(a),
         Command::Network { network } => {
             let loaded = NetSpec::parse(&network)?.load()?;
             let net = &loaded.network;
@@ -187,6 +214,44 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
+fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
+    use ridematch::study::gap::{default_families, run, GapConfig};
+    if a.instances == 0 {
+        anyhow::bail!("--instances: must be at least 1");
+    }
+    if !(a.exact_time_limit.is_finite() && a.exact_time_limit > 0.0) {
+        anyhow::bail!("--exact-time-limit: must be a positive number of seconds");
+    }
+    if a.penalty < 0 {
+        anyhow::bail!("--penalty: must not be negative");
+    }
+    let mut cfg = GapConfig {
+        instances: a.instances,
+        seed: a.seed,
+        exact_time_limit_s: a.exact_time_limit,
+        penalty_s: a.penalty,
+        ..GapConfig::default()
+    };
+    if a.quick {
+        let keep = ["size 2x4", "size 3x6", "size 30x90 (LP bound)", "hotspot demand"];
+        cfg.families = default_families().into_iter().filter(|f| keep.contains(&f.name.as_str())).collect();
+    }
+    let study = run(&cfg)?;
+    let (files, note) = ridematch::report::gap::write(&a.out, &study)?;
+    if let Some(n) = &note {
+        eprintln!("warning: figures not drawn: {n}");
+    }
+    let json = serde_json::json!({
+        "out": a.out,
+        "instances": study.records.len(),
+        "families": cfg.families.len(),
+        "algorithms": cfg.algorithms.len(),
+        "files": files,
+    });
+    println!("{}", serde_json::to_string_pretty(&json)?);
+    Ok(ExitCode::SUCCESS)
+}
+
 fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
     let spec = NetSpec::parse(&a.network)?;
     let loaded = spec.load()?;
@@ -196,7 +261,8 @@ fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
         ("od", _, None) => anyhow::bail!("--demand od: network '{}' has no OD matrix", a.network),
         ("auto", NetSpec::Downtown, None) | ("gravity", _, _) => DemandModel::Gravity(Gravity::default()),
         ("auto", _, None) | ("uniform", _, _) => DemandModel::Uniform,
-        (other, _, _) => anyhow::bail!("--demand: unknown model '{other}' (auto, uniform, od, gravity)"),
+        ("hotspots", _, _) => DemandModel::Hotspots(ridematch::generate::DEFAULT_HOTSPOTS),
+        (other, _, _) => anyhow::bail!("--demand: unknown model '{other}' (auto, uniform, od, gravity, hotspots)"),
     };
     let sampler = OdSampler::new(&loaded.network, &oracle, &model)?;
     let flexibility_s = ridematch::model::round_to_i64(a.flexibility_min * 60.0)

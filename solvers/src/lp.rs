@@ -304,7 +304,10 @@ where
         }
         Err(ResolutionError::Infeasible) => Ok(empty(IlpStatus::Infeasible)),
         Err(ResolutionError::Unbounded) => Ok(empty(IlpStatus::Unbounded)),
-        Err(ResolutionError::Other("NoSolutionFound")) if options.time_limit_seconds.is_some() => {
+        // HiGHS says "NoSolutionFound", microlp "Time limit reached before finding a feasible solution".
+        Err(ResolutionError::Other("NoSolutionFound" | "Time limit reached before finding a feasible solution"))
+            if options.time_limit_seconds.is_some() =>
+        {
             Ok(empty(IlpStatus::TimeLimit))
         }
         Err(e) => Err(SolverError::Backend(e.to_string())),

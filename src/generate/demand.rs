@@ -1,4 +1,4 @@
-//! Where requests come from: uniform, an OD matrix, or a gravity model.
+//! Where requests come from: uniform, an OD matrix, a gravity model, or first/last-mile hotspots.
 
 use crate::model::NodeId;
 use crate::network::{OdMatrix, RoadNetwork, TravelTimes};
@@ -7,6 +7,9 @@ use rand::Rng;
 
 /// Trips shorter than this many seconds are not generated (they would be walked).
 pub const MIN_TRIP_S: i64 = 60;
+
+/// Hotspots of `--demand hotspots`.
+pub const DEFAULT_HOTSPOTS: usize = 4;
 
 /// Gravity model parameters: `P(o, d) ∝ P_o · A_d · exp(−tt(o, d) / scale)` for `tt(o, d) ≥ MIN_TRIP_S`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,6 +34,31 @@ pub enum DemandModel {
     /// A gravity model: origins spread over the area, destinations concentrated on a business
     /// district in the south centre (a morning peak), with distance decay.
     Gravity(Gravity),
+    /// First- and last-mile trips: every trip starts or ends (with equal weight) at one of `count`
+    /// hotspots (stations), the through nodes nearest to points spread over the area; the other end is
+    /// uniform.
+    Hotspots(usize),
+}
+
+/// The hotspot nodes of [`DemandModel::Hotspots`]: the through nodes nearest to `count` points of a
+/// fixed spiral over the network's bounding box (deterministic, distinct).
+pub fn hotspot_nodes(net: &RoadNetwork, count: usize) -> Vec<NodeId> {
+    let (x0, y0, x1, y1) = net.bounds().unwrap_or((0.0, 0.0, 0.0, 0.0));
+    let through: Vec<NodeId> = net.nodes().filter(|(_, n)| n.through).map(|(i, _)| i).collect();
+    let mut chosen: Vec<NodeId> = Vec::new();
+    for k in 0..count.min(through.len()) {
+        // The golden-angle spiral: evenly spread, inside the box.
+        let r = 0.4 * ((k as f64 + 0.5) / count as f64).sqrt();
+        let a = k as f64 * 2.399_963_229_728_653;
+        let (px, py) = (x0 + (0.5 + r * a.cos()) * (x1 - x0), y0 + (0.5 + r * a.sin()) * (y1 - y0));
+        let d2 = |n: &NodeId| {
+            let p = net.node(*n);
+            (p.x - px).powi(2) + (p.y - py).powi(2)
+        };
+        let best = through.iter().filter(|n| !chosen.contains(n)).min_by(|a, b| d2(a).total_cmp(&d2(b))).copied();
+        chosen.extend(best);
+    }
+    chosen
 }
 
 /// A sampler of OD pairs: cumulative weights over candidate pairs, `O(log pairs)` per draw.
@@ -84,6 +112,19 @@ impl OdSampler {
                         if ok(o, d) {
                             let t = tt.tt(o, d).unwrap_or(0) as f64;
                             weighted.push(((o, d), attraction(d) * (-t / g.scale_s).exp()));
+                        }
+                    }
+                }
+            }
+            DemandModel::Hotspots(count) => {
+                let hubs = hotspot_nodes(net, *count);
+                let nodes: Vec<NodeId> = net.nodes().filter(|(_, n)| n.through).map(|(i, _)| i).collect();
+                for &h in &hubs {
+                    for &n in &nodes {
+                        for (o, d) in [(h, n), (n, h)] {
+                            if ok(o, d) {
+                                weighted.push(((o, d), 1.0));
+                            }
                         }
                     }
                 }

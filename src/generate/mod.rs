@@ -4,4 +4,4 @@ mod batch;
 mod demand;
 
 pub use batch::{generate_batch, BatchConfig};
-pub use demand::{DemandModel, Gravity, OdSampler, MIN_TRIP_S};
+pub use demand::{hotspot_nodes, DemandModel, Gravity, OdSampler, DEFAULT_HOTSPOTS, MIN_TRIP_S};

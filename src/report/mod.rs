@@ -1,0 +1,6 @@
+//! Rendering of study results: Markdown and CSV tables, figures (plotters, SVG and PNG), and the
+//! output directory written atomically file by file. The only I/O of the studies lives here.
+
+pub mod figures;
+pub mod gap;
+pub mod table;

@@ -1,0 +1,412 @@
+//! The optimality-gap study (SPEC §4, issue 8): generated instance families, every heuristic against
+//! the proven batch optimum (Formulation A), and beyond the exact range against the LP-relaxation bound
+//! of the set-packing model. Free of I/O: [`run`] returns the records and their aggregates; rendering
+//! is `report::gap`.
+
+use super::stats::Summary;
+use crate::generate::{generate_batch, BatchConfig, DemandModel, OdSampler, DEFAULT_HOTSPOTS};
+use crate::matching::exact::{enumerate_columns, Exact, ExactConfig};
+use crate::matching::{by_name, solve, Settings};
+use crate::model::{Instance, Seconds, Solution, Stop};
+use crate::network::{downtown, TravelTimes};
+use crate::routing::{check_plan, Holding};
+use crate::Error;
+use ridematch_solvers::lp::{ilp_backend, set_packing_model, solve_lp_clarabel, LpStatus, PackingColumn};
+use serde::Serialize;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Where requests come from in a family.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Demand {
+    /// Origins and destinations uniform over the network.
+    Uniform,
+    /// First/last-mile trips to and from hotspots (clustered).
+    Hotspots,
+}
+
+/// One instance family: a generator setting, instantiated once per seed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Family {
+    /// Its name in tables and figures, e.g. `size 6x12`.
+    pub name: String,
+    /// The factor this family varies (`size`, `capacity`, `flexibility`, `demand`, `fleet`).
+    pub factor: String,
+    /// Fleet size.
+    pub vehicles: usize,
+    /// Pool size.
+    pub requests: usize,
+    /// Seats per vehicle.
+    pub capacity: u32,
+    /// Flexibility `f` in seconds.
+    pub flexibility_s: Seconds,
+    /// Demand model.
+    pub demand: Demand,
+    /// Share of vehicles en route (with onboard and assigned passengers).
+    pub enroute: f64,
+    /// Whether the exact optimum is attempted (else only the LP bound).
+    pub exact: bool,
+}
+
+/// The algorithms compared: a label and `ridematch solve` arguments.
+pub fn default_algorithms() -> Vec<(String, String, Vec<String>)> {
+    let a = |label: &str, algo: &str, set: &[&str]| {
+        (label.to_string(), algo.to_string(), set.iter().map(|s| s.to_string()).collect())
+    };
+    vec![
+        a("gmomatch", "gmomatch", &[]),
+        a("gmomatch cost=marginal", "gmomatch", &["cost=marginal"]),
+        a("gmomatch merge_weight=savings", "gmomatch", &["merge_weight=savings"]),
+        a("simonetto preset=paper", "simonetto", &["preset=paper"]),
+        a("simonetto", "simonetto", &[]),
+        // A trip cap instead of the RTV time budget, so that the study is deterministic (as long as the
+        // ILP time limit does not stop it; the records say when it did).
+        a(
+            "alonso-mora",
+            "alonso-mora",
+            &["rtv_time_budget_s=unlimited", "max_trips_per_vehicle=2000", "ilp_time_limit_s=10", "rebalancing=off"],
+        ),
+    ]
+}
+
+/// The default families: a size sweep at capacity 4, f = 5 min, uniform demand and half the fleet
+/// en route (exact up to 20 × 60, LP bound beyond: 30 × 90 already takes microlp over a minute), and
+/// one-factor variations at 6 × 12.
+pub fn default_families() -> Vec<Family> {
+    let base = |name: String, factor: &str, vehicles, requests| Family {
+        name,
+        factor: factor.into(),
+        vehicles,
+        requests,
+        capacity: 4,
+        flexibility_s: 300,
+        demand: Demand::Uniform,
+        enroute: 0.5,
+        exact: true,
+    };
+    let mut out: Vec<Family> = [(2, 4), (3, 6), (4, 8), (6, 12), (8, 20), (10, 30), (20, 60)]
+        .into_iter()
+        .map(|(v, r)| base(format!("size {v}x{r}"), "size", v, r))
+        .collect();
+    for (v, r) in [(30, 90), (40, 120)] {
+        out.push(Family { exact: false, ..base(format!("size {v}x{r} (LP bound)"), "size", v, r) });
+    }
+    for cap in [2, 6, 10] {
+        out.push(Family { capacity: cap, ..base(format!("capacity {cap}"), "capacity", 6, 12) });
+    }
+    for f in [120, 600] {
+        out.push(Family { flexibility_s: f, ..base(format!("flexibility {} min", f / 60), "flexibility", 6, 12) });
+    }
+    out.push(Family { demand: Demand::Hotspots, ..base("hotspot demand".into(), "demand", 6, 12) });
+    out.push(Family { enroute: 0.0, ..base("idle fleet".into(), "fleet", 6, 12) });
+    out
+}
+
+/// Settings of a study.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GapConfig {
+    /// Instances per family.
+    pub instances: usize,
+    /// Base seed: instance `k` of family `j` uses seed `seed + 1000·j + k`.
+    pub seed: u64,
+    /// Time limit of each exact ILP phase, seconds.
+    pub exact_time_limit_s: f64,
+    /// Refuse exact (and the LP bound) above this many columns.
+    pub max_columns: usize,
+    /// Penalty per unserved request in the weighted objective `drive + penalty · unserved`, seconds.
+    pub penalty_s: Seconds,
+    /// The families.
+    pub families: Vec<Family>,
+    /// The algorithms: label, `--algo`, `--set` items.
+    pub algorithms: Vec<(String, String, Vec<String>)>,
+}
+
+impl Default for GapConfig {
+    fn default() -> Self {
+        GapConfig {
+            instances: 5,
+            seed: 1,
+            exact_time_limit_s: 60.0,
+            max_columns: 200_000,
+            penalty_s: 1800,
+            families: default_families(),
+            algorithms: default_algorithms(),
+        }
+    }
+}
+
+/// The reference of one instance: the proven optimum, or an LP bound on served requests.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Reference {
+    /// `exact`, `exact (not proven)`, `lp bound`, or why there is none.
+    pub kind: String,
+    /// Pool requests served by the optimum (or the LP bound, rounded down).
+    pub served: Option<usize>,
+    /// Total drive time of the optimum.
+    pub drive_s: Option<Seconds>,
+    /// Whether the optimum is proven (MIP gap 0).
+    pub proven: bool,
+    /// Columns enumerated.
+    pub columns: usize,
+    /// Wall-clock seconds.
+    pub time_s: f64,
+}
+
+/// One algorithm on one instance.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Outcome {
+    /// The algorithm's label.
+    pub algorithm: String,
+    /// Pool requests served.
+    pub served: usize,
+    /// Total drive time of the plans (the exact objective's second term).
+    pub drive_s: Seconds,
+    /// Total route duration (waiting included).
+    pub duration_s: Seconds,
+    /// The independent checker's verdict.
+    pub verified: bool,
+    /// Matcher time (cost calculation and solution), seconds.
+    pub time_s: f64,
+    /// `(served* − served) / served*` (against the LP bound where there is no optimum).
+    pub served_gap: Option<f64>,
+    /// `(drive − drive*) / drive*` when served equals the optimum's.
+    pub drive_gap: Option<f64>,
+    /// Relative gap of `drive + penalty · unserved`.
+    pub weighted_gap: Option<f64>,
+    /// Served and drive equal to the proven optimum's.
+    pub optimal: Option<bool>,
+    /// A time limit stopped the algorithm's own solver (Alonso-Mora's ILP): its result may vary.
+    pub time_limited: bool,
+}
+
+/// One instance of the study.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Record {
+    /// Its family's name.
+    pub family: String,
+    /// Its seed.
+    pub seed: u64,
+    /// Pool size.
+    pub requests: usize,
+    /// The reference.
+    pub reference: Reference,
+    /// Each algorithm's result.
+    pub outcomes: Vec<Outcome>,
+}
+
+/// The aggregates of one algorithm over one family.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Aggregate {
+    /// Family name.
+    pub family: String,
+    /// Algorithm label.
+    pub algorithm: String,
+    /// Instances with a reference.
+    pub instances: usize,
+    /// Served gap statistics.
+    pub served_gap: Summary,
+    /// Drive gap statistics (instances with equal served only).
+    pub drive_gap: Summary,
+    /// Weighted objective gap statistics.
+    pub weighted_gap: Summary,
+    /// Share of instances solved optimally (proven optimum only).
+    pub share_optimal: Option<f64>,
+    /// Time statistics, seconds.
+    pub time_s: Summary,
+}
+
+/// A finished study.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GapStudy {
+    /// Its settings.
+    pub config: GapConfig,
+    /// The network.
+    pub network: String,
+    /// The ILP backend of the exact solver.
+    pub backend: String,
+    /// Every instance.
+    pub records: Vec<Record>,
+    /// Per family and algorithm.
+    pub aggregates: Vec<Aggregate>,
+}
+
+/// Runs the study on the embedded `downtown` network.
+///
+/// # Errors
+/// A generator or matcher failure (a bug or an unusable configuration), naming the family and seed.
+pub fn run(cfg: &GapConfig) -> Result<GapStudy, Error> {
+    let net = downtown();
+    let oracle = Arc::new(TravelTimes::free_flow(&net)?);
+    let uniform = OdSampler::new(&net, &oracle, &DemandModel::Uniform)?;
+    let hotspots = OdSampler::new(&net, &oracle, &DemandModel::Hotspots(DEFAULT_HOTSPOTS))?;
+    let matchers = cfg
+        .algorithms
+        .iter()
+        .map(|(label, algo, set)| Ok((label.clone(), by_name(algo, &Settings::parse(set)?)?)))
+        .collect::<Result<Vec<_>, Error>>()?;
+    let mut records = Vec::new();
+    for (j, fam) in cfg.families.iter().enumerate() {
+        for k in 0..cfg.instances {
+            let seed = cfg.seed + 1000 * j as u64 + k as u64;
+            let where_ =
+                |e: Error| Error::invalid(format!("gap study, family '{}', seed {seed}", fam.name), e.to_string());
+            let batch = BatchConfig {
+                vehicles: fam.vehicles,
+                requests: fam.requests,
+                capacity: fam.capacity,
+                enroute: fam.enroute,
+                flexibility_s: fam.flexibility_s,
+                seed,
+                ..BatchConfig::default()
+            };
+            let sampler = match fam.demand {
+                Demand::Uniform => &uniform,
+                Demand::Hotspots => &hotspots,
+            };
+            let inst = generate_batch("downtown", &oracle, sampler, &batch).map_err(where_)?;
+            let reference = reference(&inst, fam.exact, cfg).map_err(where_)?;
+            let mut outcomes = Vec::new();
+            for (label, m) in &matchers {
+                let sol = solve(m.as_ref(), &inst).map_err(where_)?;
+                outcomes.push(outcome(label, &inst, &sol, &reference, cfg.penalty_s));
+            }
+            records.push(Record { family: fam.name.clone(), seed, requests: fam.requests, reference, outcomes });
+        }
+    }
+    let aggregates = aggregate(cfg, &records);
+    Ok(GapStudy { config: cfg.clone(), network: "downtown".into(), backend: ilp_backend().into(), records, aggregates })
+}
+
+/// Total drive time of a solution's plans, recomputed by the schedule checker.
+pub fn drive_time(inst: &Instance, sol: &Solution) -> Seconds {
+    let holding = if sol.assigned_reassignable { Holding::Reassignable } else { Holding::Own };
+    sol.vehicles
+        .iter()
+        .map(|v| {
+            let plan: Vec<Stop> = v.stops.iter().map(|s| Stop { request: s.request, kind: s.kind }).collect();
+            check_plan(inst, v.id, &plan, holding).map_or(0, |s| s.drive_time)
+        })
+        .sum()
+}
+
+fn reference(inst: &Instance, exact: bool, cfg: &GapConfig) -> Result<Reference, Error> {
+    let start = Instant::now();
+    let mut attempt = None;
+    if exact {
+        let m =
+            Exact { config: ExactConfig { time_limit_s: Some(cfg.exact_time_limit_s), max_columns: cfg.max_columns } };
+        if let Ok(sol) = solve(&m, inst) {
+            let d = &sol.details["exact"];
+            if d["proven_optimal"].as_bool().unwrap_or(false) {
+                return Ok(Reference {
+                    kind: "exact".into(),
+                    served: Some(sol.served_count),
+                    drive_s: Some(drive_time(inst, &sol)),
+                    proven: true,
+                    columns: d["columns"].as_u64().unwrap_or(0) as usize,
+                    time_s: start.elapsed().as_secs_f64(),
+                });
+            }
+        }
+        attempt = Some("exact not proven within the limits, ");
+    }
+    let note = attempt.unwrap_or_default();
+    let none = |kind: String, columns| Reference {
+        kind,
+        served: None,
+        drive_s: None,
+        proven: false,
+        columns,
+        time_s: start.elapsed().as_secs_f64(),
+    };
+    let columns = match enumerate_columns(inst, cfg.max_columns) {
+        Ok(c) => c,
+        Err(_) => return Ok(none(format!("none: {note}more than {} columns", cfg.max_columns), cfg.max_columns)),
+    };
+    let pool: std::collections::BTreeMap<_, usize> = inst.pool().iter().enumerate().map(|(i, &r)| (r, i)).collect();
+    let packing: Vec<PackingColumn> = columns
+        .iter()
+        .map(|c| PackingColumn {
+            elements: c.set.iter().map(|r| pool[r]).collect(),
+            cost: -(c.set.len() as f64),
+            group: Some(c.vehicle.index()),
+        })
+        .collect();
+    let lp = set_packing_model(inst.pool().len(), &packing, true)
+        .and_then(|m| solve_lp_clarabel(&m, Some(cfg.exact_time_limit_s)))
+        .map_err(|e| Error::invalid("gap study LP bound", e.to_string()))?;
+    if lp.status != LpStatus::Optimal {
+        return Ok(none(format!("none: {note}LP {:?}", lp.status), columns.len()));
+    }
+    Ok(Reference {
+        kind: format!("{note}lp bound"),
+        // The LP maximum, less a tolerance, rounded down: an upper bound on the served optimum.
+        served: Some((-lp.objective + 1e-6).floor().max(0.0) as usize),
+        drive_s: None,
+        proven: false,
+        columns: columns.len(),
+        time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+fn outcome(label: &str, inst: &Instance, sol: &Solution, r: &Reference, penalty: Seconds) -> Outcome {
+    let served = sol.served_count;
+    let drive = drive_time(inst, sol);
+    let rel = |a: f64, b: f64| if b > 0.0 { (a - b) / b } else { 0.0 };
+    let usable = r.proven || r.kind.ends_with("lp bound");
+    let served_gap =
+        r.served.filter(|_| usable).map(|s| if s > 0 { (s as f64 - served as f64) / s as f64 } else { 0.0 });
+    let (drive_gap, weighted_gap, optimal) = match (r.served, r.drive_s) {
+        (Some(s), Some(d)) if r.proven => {
+            let unserved = |n: usize| (inst.pool().len() - n.min(inst.pool().len())) as i64;
+            let w = |n: usize, dr: Seconds| (dr + penalty * unserved(n)) as f64;
+            (
+                (served == s).then(|| rel(drive as f64, d as f64)),
+                Some(rel(w(served, drive), w(s, d))),
+                r.proven.then_some(served == s && drive == d),
+            )
+        }
+        _ => (None, None, None),
+    };
+    Outcome {
+        algorithm: label.into(),
+        served,
+        drive_s: drive,
+        duration_s: sol.total_route_duration_s,
+        verified: sol.verified,
+        time_s: sol.timing.cost_s + sol.timing.solution_s,
+        served_gap,
+        drive_gap,
+        weighted_gap,
+        optimal,
+        time_limited: sol.details.get("alonso_mora").is_some_and(|d| d["ilp"]["proven_optimal"] == false),
+    }
+}
+
+fn aggregate(cfg: &GapConfig, records: &[Record]) -> Vec<Aggregate> {
+    let mut out = Vec::new();
+    for fam in &cfg.families {
+        for (label, _, _) in &cfg.algorithms {
+            let rows: Vec<&Outcome> = records
+                .iter()
+                .filter(|r| r.family == fam.name)
+                .flat_map(|r| r.outcomes.iter().filter(|o| &o.algorithm == label))
+                .collect();
+            let take = |f: fn(&Outcome) -> Option<f64>| Summary::of(rows.iter().filter_map(|o| f(o)));
+            let optimal: Vec<bool> = rows.iter().filter_map(|o| o.optimal).collect();
+            out.push(Aggregate {
+                family: fam.name.clone(),
+                algorithm: label.clone(),
+                instances: rows.iter().filter(|o| o.served_gap.is_some()).count(),
+                served_gap: take(|o| o.served_gap),
+                drive_gap: take(|o| o.drive_gap),
+                weighted_gap: take(|o| o.weighted_gap),
+                share_optimal: (!optimal.is_empty())
+                    .then(|| optimal.iter().filter(|&&b| b).count() as f64 / optimal.len() as f64),
+                time_s: take(|o| Some(o.time_s)),
+            });
+        }
+    }
+    out
+}

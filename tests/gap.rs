@@ -1,0 +1,94 @@
+//! `ridematch gap` end to end (issue 8): the quick study writes its tables, figures and summary; every
+//! heuristic solution is verified; the proven optimum bounds every heuristic that keeps assigned
+//! requests with their vehicles; the LP bound bounds them too; the same seed gives the same records.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+fn gap(out: &Path, extra: &[&str]) -> Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_ridematch"))
+        .args(["gap", "--quick", "--instances", "1", "--out", out.to_str().unwrap()])
+        .args(extra)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !stderr.contains("panicked"), "gap failed: {stderr}");
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// The records without wall-clock times (which differ between runs) and without results that a time
+/// limit stopped.
+fn untimed(summary: &Value) -> Value {
+    let mut recs = summary["records"].clone();
+    for r in recs.as_array_mut().unwrap() {
+        r["reference"]["time_s"] = Value::Null;
+        let outcomes = r["outcomes"].as_array_mut().unwrap();
+        outcomes.retain(|o| o["time_limited"] == false);
+        for o in outcomes {
+            o["time_s"] = Value::Null;
+        }
+    }
+    recs
+}
+
+#[test]
+fn quick_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = gap(dir.path(), &[]);
+    for f in ["summary.json", "instances.csv", "aggregates.csv", "report.md"] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
+    if summary["figures_skipped"].is_null() {
+        for stem in ["served_gap_by_size", "time_by_size", "weighted_gap_ecdf"] {
+            for ext in ["svg", "png"] {
+                let p = dir.path().join(format!("{stem}.{ext}"));
+                assert!(std::fs::metadata(&p).map(|m| m.len() > 1000).unwrap_or(false), "{} missing", p.display());
+            }
+        }
+    } else {
+        assert!(std::env::var_os("CI").is_none(), "figures skipped in CI: {}", summary["figures_skipped"]);
+        eprintln!("skipping the figure checks: {}", summary["figures_skipped"]);
+    }
+    let records = summary["records"].as_array().unwrap();
+    assert_eq!(records.len(), 4);
+    let mut bounded = 0;
+    for r in records {
+        let reference = &r["reference"];
+        for o in r["outcomes"].as_array().unwrap() {
+            assert_eq!(o["verified"], Value::Bool(true), "{o}");
+            // Alonso-Mora may reassign requests, a larger feasible set than the reference's.
+            if o["algorithm"].as_str().unwrap().starts_with("alonso-mora") {
+                continue;
+            }
+            if let Some(s) = reference["served"]
+                .as_u64()
+                .filter(|_| reference["proven"] == true || reference["kind"].as_str().unwrap().ends_with("lp bound"))
+            {
+                assert!(o["served"].as_u64().unwrap() <= s, "{o} above the reference {reference}");
+                bounded += 1;
+                if reference["proven"] == true && o["served"].as_u64() == Some(s) {
+                    assert!(
+                        o["drive_s"].as_i64() >= reference["drive_s"].as_i64(),
+                        "{o} below the optimum {reference}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(bounded >= 15, "only {bounded} outcomes had a reference");
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(md.contains("| size 2x4 | gmomatch |") && md.contains("lp bound"));
+
+    let again = tempfile::tempdir().unwrap();
+    assert_eq!(untimed(&gap(again.path(), &[])), untimed(&summary), "same seed, same records");
+}
+
+#[test]
+fn bad_arguments() {
+    for args in [&["--instances", "0"][..], &["--exact-time-limit", "-1"], &["--penalty", "-5"]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_ridematch")).arg("gap").args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && !stderr.contains("panicked") && stderr.contains(args[0]), "{args:?}: {stderr}");
+    }
+}

@@ -133,6 +133,19 @@ impl GmoConfig {
         })
     }
 
+    /// How Step 1 builds and prices its links under these settings.
+    pub(crate) fn step1_spec(&self) -> LinkSpec {
+        LinkSpec {
+            seat_count: self.occupancy == Occupancy::Count,
+            reach: Reach::FromNow,
+            max_candidates: self.max_candidates,
+            max_plan_stops: None,
+            cost: RouteCost::Duration,
+            incremental: self.cost == CostMode::Marginal,
+            exact: ExactRule::Passengers(self.exhaustive_max_passengers),
+        }
+    }
+
     fn as_json(&self) -> serde_json::Value {
         json!({
             "cost": format!("{:?}", self.cost).to_lowercase(),
@@ -179,15 +192,7 @@ impl Matcher for GmoMatch {
 
     fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
         let cfg = self.config;
-        let spec = LinkSpec {
-            seat_count: cfg.occupancy == Occupancy::Count,
-            reach: Reach::FromNow,
-            max_candidates: cfg.max_candidates,
-            max_plan_stops: None,
-            cost: RouteCost::Duration,
-            incremental: cfg.cost == CostMode::Marginal,
-            exact: ExactRule::Passengers(cfg.exhaustive_max_passengers),
-        };
+        let spec = cfg.step1_spec();
         let solver = cfg.step1;
         let mut st = Fleet::new(inst);
         let mut phases = Phases::default();
@@ -214,20 +219,8 @@ impl Matcher for GmoMatch {
             let (chosen, fallback) =
                 phases.solution(|| step1::assign(pool.len(), inst.vehicles().len(), &links, solver))?;
             lp_fallbacks += usize::from(fallback);
-            let mut members: Vec<Vec<RequestId>> = vec![Vec::new(); inst.vehicles().len()];
-            let mut step1_record = Vec::new();
-            let mut assigned = vec![false; pool.len()];
-            for &k in &chosen {
-                let link = &links[k];
-                let r = pool[link.request];
-                let v = link.vehicle;
-                let seats = st.seats[v.index()] + i64::from(inst.request(r).pax);
-                let priced = phases.cost(|| step1::plan_of(&st, &pool, link, spec));
-                st.set_plan(v, priced.plan, priced.cost, seats);
-                members[v.index()].push(r);
-                assigned[link.request] = true;
-                step1_record.push(json!([r.0, v.0, link.cost]));
-            }
+            let Step1Output { mut members, assigned, record: step1_record } =
+                apply_step1(&mut st, &pool, &links, &chosen, spec, &mut phases);
 
             // ---- Step 2 ----
             let mut rounds = Vec::new();
@@ -267,6 +260,111 @@ impl Matcher for GmoMatch {
     }
 }
 
+/// Step 1's assignment applied to the fleet: each chosen vehicle takes its request's plan.
+pub(crate) struct Step1Output {
+    /// `R_v` of every vehicle (by vehicle index).
+    pub members: Vec<Vec<RequestId>>,
+    /// Whether each pool request (by pool index) was assigned.
+    pub assigned: Vec<bool>,
+    /// `[request, vehicle, c_rv]` of each assigned link.
+    pub record: Vec<serde_json::Value>,
+}
+
+/// Gives every chosen link's vehicle its new plan (the same search that priced the link).
+pub(crate) fn apply_step1(
+    st: &mut Fleet<'_>,
+    pool: &[RequestId],
+    links: &[step1::Link],
+    chosen: &[usize],
+    spec: LinkSpec,
+    phases: &mut Phases,
+) -> Step1Output {
+    let inst = st.inst;
+    let mut members: Vec<Vec<RequestId>> = vec![Vec::new(); inst.vehicles().len()];
+    let mut record = Vec::new();
+    let mut assigned = vec![false; pool.len()];
+    for &k in chosen {
+        let link = &links[k];
+        let r = pool[link.request];
+        let v = link.vehicle;
+        let seats = st.seats[v.index()] + i64::from(inst.request(r).pax);
+        let priced = phases.cost(|| step1::plan_of(st, pool, link, spec));
+        st.set_plan(v, priced.plan, priced.cost, seats);
+        members[v.index()].push(r);
+        assigned[link.request] = true;
+        record.push(json!([r.0, v.0, link.cost]));
+    }
+    Step1Output { members, assigned, record }
+}
+
+/// An undirected link of the vehicle graph, in the cheaper direction: `from` moves its riders into `to`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct VehicleLink {
+    /// `c_vv'` (as [`CostMode`] says).
+    pub cost: Seconds,
+    /// The vehicle whose riders move.
+    pub from: VehicleId,
+    /// The vehicle that takes them.
+    pub to: VehicleId,
+    /// `to`'s route duration after the merge.
+    pub duration: Seconds,
+}
+
+/// The vehicle graph `G_v` under z1'–z3' and the feasible-set rule, `c_vv'` from Algorithm 2, reduced to
+/// undirected links keyed by `(min id, max id)`, each keeping its cheaper direction.
+pub(crate) fn vehicle_graph(
+    st: &Fleet<'_>,
+    members: &[Vec<RequestId>],
+    idle: &[bool],
+    feasible_sets: &[Vec<VehicleId>],
+    pool: &[RequestId],
+    cfg: GmoConfig,
+    stats: &mut SearchStats,
+) -> BTreeMap<(VehicleId, VehicleId), VehicleLink> {
+    let inst = st.inst;
+    let pool_index = |r: RequestId| pool.binary_search(&r).expect("members come from the pool");
+    let nodes: Vec<VehicleId> =
+        (0..members.len()).filter(|&v| !members[v].is_empty()).map(|v| VehicleId(v as u32)).collect();
+    let mut views: BTreeMap<VehicleId, Option<PlanView<'_>>> = BTreeMap::new();
+    let mut edges: BTreeMap<(VehicleId, VehicleId), VehicleLink> = BTreeMap::new();
+    for &v in &nodes {
+        if !idle[v.index()] {
+            continue; // z1': only idle vehicles move their riders
+        }
+        let sets: Vec<&Vec<VehicleId>> = members[v.index()].iter().map(|&r| &feasible_sets[pool_index(r)]).collect();
+        for &to in sets[0] {
+            if to == v || members[to.index()].is_empty() {
+                continue;
+            }
+            if st.seats[v.index()] > st.seats[to.index()] {
+                continue; // z2': fewer occupants move to more
+            }
+            let moved: i64 = members[v.index()].iter().map(|&r| i64::from(inst.request(r).pax)).sum();
+            if cfg.occupancy == Occupancy::Count && moved > st.free_seats(to) {
+                continue; // z3': enough free seats
+            }
+            if !sets[1..].iter().all(|s| s.binary_search(&to).is_ok()) {
+                continue; // v' must be a feasible vehicle of every r ∈ R_v
+            }
+            let view = views.entry(to).or_insert_with(|| PlanView::new(inst, to, &st.plans[to.index()]));
+            let Some(view) = view.as_ref() else { continue };
+            let Some(duration) = merge_cost(view, &st.plans[v.index()], RouteCost::Duration, stats) else {
+                continue;
+            };
+            let cost = match cfg.cost {
+                CostMode::Total => duration,
+                CostMode::Marginal => duration - st.duration[v.index()] - st.duration[to.index()],
+            };
+            let key = (v.min(to), v.max(to));
+            let better = edges.get(&key).is_none_or(|e| (cost, v, to) < (e.cost, e.from, e.to));
+            if better {
+                edges.insert(key, VehicleLink { cost, from: v, to, duration });
+            }
+        }
+    }
+    edges
+}
+
 /// One Step-2 round: the vehicle graph under z1'–z3' and the feasible-set rule, `c_vv'` from
 /// Algorithm 2, the undirected reduction keeping the cheaper direction, the matching, and the merges.
 /// `None` when the vehicle graph has no link.
@@ -282,95 +380,16 @@ fn step2_round(
     stats: &mut SearchStats,
 ) -> Option<serde_json::Value> {
     let inst = st.inst;
-    let pool_index = |r: RequestId| pool.binary_search(&r).expect("members come from the pool");
-    // (min id, max id) → (cost, from, to, new plan of `to`).
-    let edges = phases.cost(|| {
-        let nodes: Vec<VehicleId> =
-            (0..members.len()).filter(|&v| !members[v].is_empty()).map(|v| VehicleId(v as u32)).collect();
-        let mut views: BTreeMap<VehicleId, Option<PlanView<'_>>> = BTreeMap::new();
-        // (min id, max id) → (link cost, from, to, `to`'s route duration after the merge).
-        let mut edges: BTreeMap<(VehicleId, VehicleId), (Seconds, VehicleId, VehicleId, Seconds)> = BTreeMap::new();
-        for &v in &nodes {
-            if !idle[v.index()] {
-                continue; // z1': only idle vehicles move their riders
-            }
-            let sets: Vec<&Vec<VehicleId>> =
-                members[v.index()].iter().map(|&r| &feasible_sets[pool_index(r)]).collect();
-            for &to in sets[0] {
-                if to == v || members[to.index()].is_empty() {
-                    continue;
-                }
-                if st.seats[v.index()] > st.seats[to.index()] {
-                    continue; // z2': fewer occupants move to more
-                }
-                let moved: i64 = members[v.index()].iter().map(|&r| i64::from(inst.request(r).pax)).sum();
-                if cfg.occupancy == Occupancy::Count && moved > st.free_seats(to) {
-                    continue; // z3': enough free seats
-                }
-                if !sets[1..].iter().all(|s| s.binary_search(&to).is_ok()) {
-                    continue; // v' must be a feasible vehicle of every r ∈ R_v
-                }
-                let view = views.entry(to).or_insert_with(|| PlanView::new(inst, to, &st.plans[to.index()]));
-                let Some(view) = view.as_ref() else { continue };
-                let Some(duration) = merge_cost(view, &st.plans[v.index()], RouteCost::Duration, stats) else {
-                    continue;
-                };
-                let cost = match cfg.cost {
-                    CostMode::Total => duration,
-                    CostMode::Marginal => duration - st.duration[v.index()] - st.duration[to.index()],
-                };
-                let key = (v.min(to), v.max(to));
-                let better = edges.get(&key).is_none_or(|e| (cost, v, to) < (e.0, e.1, e.2));
-                if better {
-                    edges.insert(key, (cost, v, to, duration));
-                }
-            }
-        }
-        edges
-    });
+    let edges = phases.cost(|| vehicle_graph(st, members, idle, feasible_sets, pool, cfg, stats));
     if edges.is_empty() {
         return None;
     }
-    let matched = phases.solution(|| {
-        let mut ids: Vec<VehicleId> = edges.keys().flat_map(|&(a, b)| [a, b]).collect();
-        ids.sort_unstable();
-        ids.dedup();
-        let at = |v: VehicleId| ids.binary_search(&v).expect("endpoint");
-        let list: Vec<&(Seconds, VehicleId, VehicleId, Seconds)> = edges.values().collect();
-        let (objective, weighted): (Objective, Vec<(usize, usize, i64, usize)>) = match cfg.merge_weight {
-            MergeWeight::MaxCardinality => {
-                let max = list.iter().map(|e| e.0).max().unwrap_or(0);
-                // Weight `max − c + 1 > 0`: among maximum-cardinality matchings (all the same size) the
-                // heaviest is the one of least total cost.
-                let w = |c: Seconds| max - c + 1;
-                let edges = list.iter().enumerate().map(|(k, e)| (at(e.1), at(e.2), w(e.0), k)).collect();
-                (Objective::MaxCardinalityThenWeight, edges)
-            }
-            MergeWeight::Savings => {
-                let edges = list
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(k, e)| {
-                        let saving = st.duration[e.1.index()] + st.duration[e.2.index()] - e.3;
-                        (saving > 0).then_some((at(e.1), at(e.2), saving, k))
-                    })
-                    .collect();
-                (Objective::MaxWeight, edges)
-            }
-        };
-        let graph_edges: Vec<(usize, usize, i64)> = weighted.iter().map(|e| (e.0, e.1, e.2)).collect();
-        let graph = WeightedGraph::new(ids.len(), &graph_edges).expect("valid vehicle graph");
-        let m = max_weight_matching(&graph, objective);
-        let mut chosen: Vec<usize> =
-            m.pairs().iter().map(|&(u, _)| weighted[m.mate_edge[u].expect("matched")].3).collect();
-        chosen.sort_unstable();
-        chosen.into_iter().map(|k| *list[k]).collect::<Vec<_>>()
-    });
+    let matched = phases.solution(|| match_vehicle_graph(st, &edges, cfg.merge_weight));
     if matched.is_empty() {
         return None;
     }
     let mut record = Vec::new();
-    for (cost, from, to, _) in matched {
+    for VehicleLink { cost, from, to, .. } in matched {
         // The merged plan: the same deterministic search that priced the link.
         let priced = phases.cost(|| {
             let view = PlanView::new(inst, to, &st.plans[to.index()]).expect("a linked vehicle has a feasible plan");
@@ -385,4 +404,45 @@ fn step2_round(
         record.push(json!([from.0, to.0, cost]));
     }
     Some(json!({ "links": edges.len(), "merges": record }))
+}
+
+/// The Step-2 matching of the vehicle graph (Edmonds' blossom) under `merge_weight`: the chosen links, by
+/// increasing key.
+pub(crate) fn match_vehicle_graph(
+    st: &Fleet<'_>,
+    edges: &BTreeMap<(VehicleId, VehicleId), VehicleLink>,
+    merge_weight: MergeWeight,
+) -> Vec<VehicleLink> {
+    let mut ids: Vec<VehicleId> = edges.keys().flat_map(|&(a, b)| [a, b]).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    let at = |v: VehicleId| ids.binary_search(&v).expect("endpoint");
+    let list: Vec<&VehicleLink> = edges.values().collect();
+    let (objective, weighted): (Objective, Vec<(usize, usize, i64, usize)>) = match merge_weight {
+        MergeWeight::MaxCardinality => {
+            let max = list.iter().map(|e| e.cost).max().unwrap_or(0);
+            // Weight `max − c + 1 > 0`: among maximum-cardinality matchings (all the same size) the
+            // heaviest is the one of least total cost.
+            let w = |c: Seconds| max - c + 1;
+            let edges = list.iter().enumerate().map(|(k, e)| (at(e.from), at(e.to), w(e.cost), k)).collect();
+            (Objective::MaxCardinalityThenWeight, edges)
+        }
+        MergeWeight::Savings => {
+            let edges = list
+                .iter()
+                .enumerate()
+                .filter_map(|(k, e)| {
+                    let saving = st.duration[e.from.index()] + st.duration[e.to.index()] - e.duration;
+                    (saving > 0).then_some((at(e.from), at(e.to), saving, k))
+                })
+                .collect();
+            (Objective::MaxWeight, edges)
+        }
+    };
+    let graph_edges: Vec<(usize, usize, i64)> = weighted.iter().map(|e| (e.0, e.1, e.2)).collect();
+    let graph = WeightedGraph::new(ids.len(), &graph_edges).expect("valid vehicle graph");
+    let m = max_weight_matching(&graph, objective);
+    let mut chosen: Vec<usize> = m.pairs().iter().map(|&(u, _)| weighted[m.mate_edge[u].expect("matched")].3).collect();
+    chosen.sort_unstable();
+    chosen.into_iter().map(|k| *list[k]).collect()
 }

@@ -7,13 +7,53 @@ use crate::Error;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ridematch_solvers::assignment::SparseCosts;
-use ridematch_solvers::lp::{assignment_model, solve_lp_clarabel, LpStatus};
+use ridematch_solvers::lp::{assignment_model, solve_lp_clarabel, LpResult, LpStatus};
 
 /// Seed of the perturbation: fixed, so every run breaks ties the same way.
 const PERTURBATION_SEED: u64 = 0x5eed_1a55_16e0;
 
 /// Tolerance for reading an LP value as 0 or 1.
 pub const INTEGRALITY_TOL: f64 = 1e-4;
+
+/// Problem (5) solved as two LP relaxations: phase 1 `max Σ x` (the cardinality), phase 2 `min Σ c x`
+/// subject to `Σ x = k` at phase 1's optimum `k`, with or without the tie-breaking perturbation.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct LexicographicLp {
+    /// Phase 1's solution (its objective is `−Σ x`).
+    pub phase1: LpResult,
+    /// The cardinality `k`: phase 1's optimum, rounded (integral by total unimodularity).
+    pub cardinality: usize,
+    /// Phase 2's solution; `None` when phase 1 did not solve to optimality.
+    pub phase2: Option<LpResult>,
+    /// The `(row, column)` pair of each LP variable.
+    pub pairs: Vec<(usize, usize)>,
+}
+
+/// Solves problem (5) by its two LP phases; `tie_break` perturbs phase 2's costs as [`solve`] describes.
+/// The objectives in the result are those of the models solved (perturbed when `tie_break`).
+///
+/// # Errors
+/// When clarabel cannot run on the model.
+pub(crate) fn lexicographic_lp(costs: &SparseCosts, tie_break: bool) -> Result<LexicographicLp, Error> {
+    let lp_err = |e: ridematch_solvers::SolverError| Error::invalid("step1 = lp", e.to_string());
+    let phase1_model = assignment_model(costs, None, true);
+    let phase1 = solve_lp_clarabel(&phase1_model.model, None).map_err(lp_err)?;
+    let cardinality = (-phase1.objective).round().max(0.0) as usize;
+    if phase1.status != LpStatus::Optimal {
+        return Ok(LexicographicLp { phase1, cardinality, phase2: None, pairs: phase1_model.pairs });
+    }
+    let mut phase2 = assignment_model(costs, Some(cardinality), false);
+    if tie_break {
+        let kk = cardinality.max(1) as f64;
+        let least = phase2.model.objective.iter().copied().fold(f64::INFINITY, f64::min);
+        let mut rng = ChaCha8Rng::seed_from_u64(PERTURBATION_SEED);
+        for c in phase2.model.objective.iter_mut() {
+            *c += rng.gen_range(0.0..1.0) / (2.0 * kk) - least;
+        }
+    }
+    let r2 = solve_lp_clarabel(&phase2.model, None).map_err(lp_err)?;
+    Ok(LexicographicLp { phase1, cardinality, phase2: Some(r2), pairs: phase2.pairs })
+}
 
 /// The pairs of an optimal assignment from the LP relaxation; `None` when the LP did not solve to
 /// optimality or its answer is not integral within [`INTEGRALITY_TOL`].
@@ -29,26 +69,12 @@ pub const INTEGRALITY_TOL: f64 = 1e-4;
 /// # Errors
 /// When clarabel cannot run on the model.
 pub fn solve(costs: &SparseCosts) -> Result<Option<Vec<(usize, usize)>>, Error> {
-    let lp_err = |e: ridematch_solvers::SolverError| Error::invalid("step1 = lp", e.to_string());
-    let phase1 = assignment_model(costs, None, true);
-    let r1 = solve_lp_clarabel(&phase1.model, None).map_err(lp_err)?;
-    if r1.status != LpStatus::Optimal {
+    let lp = lexicographic_lp(costs, true)?;
+    let Some(r2) = lp.phase2.filter(|r| r.status == LpStatus::Optimal) else {
         return Ok(None);
-    }
-    let k = (-r1.objective).round() as usize;
-    let mut phase2 = assignment_model(costs, Some(k), false);
-    let kk = k.max(1) as f64;
-    let least = phase2.model.objective.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut rng = ChaCha8Rng::seed_from_u64(PERTURBATION_SEED);
-    for c in phase2.model.objective.iter_mut() {
-        *c += rng.gen_range(0.0..1.0) / (2.0 * kk) - least;
-    }
-    let r2 = solve_lp_clarabel(&phase2.model, None).map_err(lp_err)?;
-    if r2.status != LpStatus::Optimal {
-        return Ok(None);
-    }
+    };
     if r2.x.iter().any(|&x| (x - x.round()).abs() > INTEGRALITY_TOL) {
         return Ok(None);
     }
-    Ok(Some(phase2.pairs.iter().zip(&r2.x).filter(|(_, &x)| x > 0.5).map(|(&p, _)| p).collect()))
+    Ok(Some(lp.pairs.iter().zip(&r2.x).filter(|(_, &x)| x > 0.5).map(|(&p, _)| p).collect()))
 }

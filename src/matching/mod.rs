@@ -4,11 +4,11 @@
 
 pub mod exact;
 pub mod gmomatch;
-mod lp_assignment;
+pub(crate) mod lp_assignment;
 pub mod rebalance;
 mod settings;
 pub mod simonetto;
-mod step1;
+pub(crate) mod step1;
 
 pub use step1::{ExactRule, Reach};
 

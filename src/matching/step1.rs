@@ -170,6 +170,13 @@ pub enum AssignSolver {
     Lp,
 }
 
+/// The costs `c_rv` of assignment problem (5): one row per pool request, one column per vehicle, an entry
+/// per feasible link.
+pub(crate) fn assignment_costs(pool_len: usize, n_vehicles: usize, links: &[Link]) -> Result<SparseCosts, Error> {
+    let triples: Vec<(usize, usize, i64)> = links.iter().map(|l| (l.request, l.vehicle.index(), l.cost)).collect();
+    SparseCosts::from_triples(pool_len, n_vehicles, &triples).map_err(|e| Error::invalid("assignment", e.to_string()))
+}
+
 /// The chosen links (indices into `links`), and whether the LP path fell back to the exact solver.
 pub(crate) fn assign(
     pool_len: usize,
@@ -177,9 +184,7 @@ pub(crate) fn assign(
     links: &[Link],
     solver: AssignSolver,
 ) -> Result<(Vec<usize>, bool), Error> {
-    let triples: Vec<(usize, usize, i64)> = links.iter().map(|l| (l.request, l.vehicle.index(), l.cost)).collect();
-    let costs = SparseCosts::from_triples(pool_len, n_vehicles, &triples)
-        .map_err(|e| Error::invalid("assignment", e.to_string()))?;
+    let costs = assignment_costs(pool_len, n_vehicles, links)?;
     let (pairs, fallback) = match solver {
         AssignSolver::Hungarian => (solve_sparse(&costs).pairs(), false),
         AssignSolver::Lp => match super::lp_assignment::solve(&costs)? {

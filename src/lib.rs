@@ -6,7 +6,8 @@
 //!
 //! The layers: [`model`] (validated, immutable batch instances and solutions), [`network`] (road
 //! graphs, the travel-time oracle, generators, importers), [`routing`] (the one schedule checker),
-//! [`check`] (the independent solution checker), [`generate`] (seeded instance generators) and [`io`].
+//! [`check`] (the independent solution checker), [`generate`] (seeded instance generators), [`study`]
+//! (studies on generated instances, e.g. the TU study) and [`io`].
 //! Algorithms never read files or print.
 //!
 //! ```
@@ -38,5 +39,6 @@ pub mod matching;
 pub mod model;
 pub mod network;
 pub mod routing;
+pub mod study;
 
 pub use error::Error;

@@ -4,7 +4,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use ridematch::check::check_solution;
 use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler};
-use ridematch::io::{load_instance, load_solution, write_json};
+use ridematch::io::{load_instance, load_solution, write_atomic, write_json};
 use ridematch::matching::{self, Settings};
 use ridematch::network::{NetSpec, TravelTimes};
 use std::path::PathBuf;
@@ -51,6 +51,9 @@ enum Command {
         #[arg(long)]
         max_cardinality: bool,
     },
+    /// LP relaxation / total-unimodularity study on generated Step-1 instances (SPEC §5): writes
+    /// DIR/summary.json and DIR/report.md.
+    Tu(TuArgs),
     /// Describe a network: nodes, links, zones, reachability, demand.
     Network {
         /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
@@ -94,6 +97,22 @@ struct BatchArgs {
     /// Output file (default: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct TuArgs {
+    /// Number of generated instances.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 200)]
+    count: usize,
+    /// RNG seed of the instance parameters and batches.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
+    seed: u64,
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "reports/tu")]
+    out: PathBuf,
+    /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
+    #[arg(long, default_value = "downtown")]
+    network: String,
 }
 
 #[derive(Args)]
@@ -162,6 +181,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 Ok(ExitCode::from(1))
             }
         }
+        Command::Tu(a) => tu(a),
         Command::Assign { file, format } => assign(&file, &format),
         Command::Match { file, max_cardinality } => match_file(&file, max_cardinality),
         Command::Network { network } => {
@@ -186,18 +206,59 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
-    let spec = NetSpec::parse(&a.network)?;
+/// The free-flow oracle of NET and an OD sampler for the demand model `demand` (see `--demand`).
+fn network_and_demand(network: &str, demand: &str) -> anyhow::Result<(Arc<TravelTimes>, OdSampler)> {
+    let spec = NetSpec::parse(network)?;
     let loaded = spec.load()?;
     let oracle = Arc::new(TravelTimes::free_flow(&loaded.network)?);
-    let model = match (a.demand.as_str(), &spec, loaded.od) {
+    let model = match (demand, &spec, loaded.od) {
         ("auto", _, Some(od)) | ("od", _, Some(od)) => DemandModel::Od(od),
-        ("od", _, None) => anyhow::bail!("--demand od: network '{}' has no OD matrix", a.network),
+        ("od", _, None) => anyhow::bail!("--demand od: network '{network}' has no OD matrix"),
         ("auto", NetSpec::Downtown, None) | ("gravity", _, _) => DemandModel::Gravity(Gravity::default()),
         ("auto", _, None) | ("uniform", _, _) => DemandModel::Uniform,
         (other, _, _) => anyhow::bail!("--demand: unknown model '{other}' (auto, uniform, od, gravity)"),
     };
     let sampler = OdSampler::new(&loaded.network, &oracle, &model)?;
+    Ok((oracle, sampler))
+}
+
+/// Runs the TU study and writes DIR/summary.json (deterministic, plus a separate `timing` field) and
+/// DIR/report.md, each atomically.
+fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
+    use ridematch::study::{tu, tu_report};
+    if a.count == 0 {
+        anyhow::bail!("--count: must be at least 1");
+    }
+    let start = Instant::now();
+    let (oracle, sampler) = network_and_demand(&a.network, "auto")?;
+    let cfg = tu::TuConfig { count: a.count, seed: a.seed, network: a.network.clone(), ..tu::TuConfig::default() };
+    let summary = tu::tu_study(&cfg, &oracle, &sampler)?;
+    let runtime_s = start.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&a.out).with_context(|| format!("--out: cannot create {}", a.out.display()))?;
+    let mut json = serde_json::to_value(&summary)?;
+    json["timing"] = serde_json::json!({ "total_s": runtime_s });
+    write_json(&a.out.join("summary.json"), &json)?;
+    write_atomic(&a.out.join("report.md"), tu_report::markdown(&summary, Some(runtime_s)).as_bytes())?;
+    let c = &summary.counts;
+    println!(
+        "{} instances in {runtime_s:.1} s: Lemma 1 {}, LP = exact {}, integral after tie-break {}, \
+         fractional without {}; trip LP fractional {} of {}; vehicle-graph LP fractional {} of {} -> {}",
+        c.instances,
+        c.lemma1_holds,
+        c.lp_equals_exact,
+        c.integral_after_tiebreak,
+        c.fractional_without_tiebreak,
+        c.trip_lp_fractional,
+        c.trip_lp_checked,
+        c.vehicle_lp_fractional,
+        c.vehicle_graphs,
+        a.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
+    let (oracle, sampler) = network_and_demand(&a.network, &a.demand)?;
     let flexibility_s = ridematch::model::round_to_i64(a.flexibility_min * 60.0)
         .filter(|&s| s >= 0)
         .with_context(|| format!("--flexibility-min: {} is not a non-negative number of minutes", a.flexibility_min))?;

@@ -8,6 +8,7 @@
 
 use crate::assignment::SparseCosts;
 use crate::error::{Result, SolverError};
+use crate::tu::IntMatrix;
 use good_lp::solvers::{SolutionStatus, WithMipGap, WithTimeLimit};
 use good_lp::{constraint, variable, Expression, ProblemVariables, ResolutionError, Solution, SolverModel};
 
@@ -104,6 +105,24 @@ impl LinearModel {
             worst = worst.max(s.lower.map_or(0.0, |l| l - v)).max(s.upper.map_or(0.0, |u| v - u));
         }
         worst
+    }
+
+    /// The constraint matrix of the first `n_rows` rows as integers (for the total-unimodularity tools);
+    /// `None` when `n_rows` exceeds the row count or a coefficient is not an integer. Complexity
+    /// O(n_rows · vars) memory (dense).
+    pub fn integer_matrix(&self, n_rows: usize) -> Option<IntMatrix> {
+        let cols = self.vars.len();
+        let mut data = vec![0i64; n_rows * cols];
+        for (i, r) in self.rows.get(..n_rows)?.iter().enumerate() {
+            for &(j, a) in &r.coeffs {
+                let whole = a.round();
+                if (a - whole).abs() > 0.0 || j >= cols {
+                    return None;
+                }
+                data[i * cols + j] += whole as i64;
+            }
+        }
+        Some(IntMatrix { rows: n_rows, cols, data })
     }
 
     fn validate(&self) -> Result<()> {
@@ -494,4 +513,26 @@ pub fn set_packing_model(
         model.add_row(row, if exactly_one_per_group { Sense::Eq } else { Sense::Le }, 1.0);
     }
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fig. 4 on two requests and two vehicles with links r0v0, r0v1, r1v1: the rows of problem (5) are
+    /// the bipartite incidence matrix; a fractional coefficient has no integer matrix.
+    #[test]
+    fn integer_matrix_of_the_assignment_rows() {
+        let costs = SparseCosts::from_triples(2, 2, &[(0, 0, 5), (0, 1, 3), (1, 1, 4)]).unwrap();
+        let m = assignment_model(&costs, Some(2), false).model;
+        let a = m.integer_matrix(4).unwrap();
+        let want = IntMatrix::from_rows(&[vec![1, 1, 0], vec![0, 0, 1], vec![1, 0, 0], vec![0, 1, 1]]).unwrap();
+        assert_eq!(a, want);
+        assert_eq!(m.integer_matrix(5).unwrap().data[12..], [1, 1, 1]);
+        assert!(m.integer_matrix(6).is_none());
+        let mut half = LinearModel::default();
+        let x = half.add_var(VarSpec::non_negative(), 1.0);
+        half.add_row(vec![(x, 0.5)], Sense::Le, 1.0);
+        assert!(half.integer_matrix(1).is_none());
+    }
 }

@@ -46,6 +46,12 @@ impl VarSpec {
     pub fn non_negative() -> Self {
         Self { lower: Some(0.0), upper: None, integer: false }
     }
+
+    /// A continuous variable with `lower ≤ x ≤ upper` (a time, load or position in a MILP). Bounds with
+    /// `lower > upper` make the model infeasible; non-finite bounds are rejected when it is solved.
+    pub fn continuous(lower: f64, upper: f64) -> Self {
+        Self { lower: Some(lower), upper: Some(upper), integer: false }
+    }
 }
 
 /// A linear constraint over variable indices.

@@ -153,6 +153,23 @@ fn general_lp_by_clarabel_and_backend() {
     assert!(close(ilp.objective.unwrap(), 4.5, TOL), "{} {:?}", ilp_backend(), ilp);
 }
 
+/// A mixed-integer model with a bounded continuous variable (as the arc MILP's times): binary `x`,
+/// `t ∈ [0.5, u]`, `t ≥ 2.5 x`, minimise `−x + 0.2 t`. With `u = 4`: `x = 1`, `t = 2.5` (not an integer), value
+/// −0.5. With `u = 2`, `x = 1` is infeasible: `x = 0`, `t = 0.5`, value 0.1.
+#[test]
+fn bounded_continuous_in_an_ilp() {
+    for (u, x_opt, t_opt, value) in [(4.0, 1.0, 2.5, -0.5), (2.0, 0.0, 0.5, 0.1)] {
+        let mut m = LinearModel::default();
+        let x = m.add_var(VarSpec::binary(), -1.0);
+        let t = m.add_var(VarSpec::continuous(0.5, u), 0.2);
+        m.add_row(vec![(t, 1.0), (x, -2.5)], Sense::Ge, 0.0);
+        let r = solve_ilp(&m, &IlpOptions::default()).unwrap();
+        assert_eq!(r.status, IlpStatus::Optimal);
+        assert!(close(r.objective.unwrap(), value, TOL), "u = {u}: {r:?}");
+        assert!(close(r.values[x], x_opt, TOL) && close(r.values[t], t_opt, TOL), "u = {u}: {r:?}");
+    }
+}
+
 /// Set packing with groups: two vehicles (groups), three requests; exactly one column per vehicle (the empty
 /// trip allowed). Hand-computed unique optimum: vehicle 0 takes {0, 1} (−8), vehicle 1 takes {2} (−3): −11;
 /// the runner-up {0} + {1, 2} costs −10.

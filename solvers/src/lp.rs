@@ -284,7 +284,11 @@ where
         }
         Err(ResolutionError::Infeasible) => Ok(empty(IlpStatus::Infeasible)),
         Err(ResolutionError::Unbounded) => Ok(empty(IlpStatus::Unbounded)),
-        Err(ResolutionError::Other("NoSolutionFound")) if options.time_limit_seconds.is_some() => {
+        // HiGHS says "NoSolutionFound", microlp (good_lp 1.15) the sentence below, when the limit struck
+        // before any feasible point.
+        Err(ResolutionError::Other("NoSolutionFound" | "Time limit reached before finding a feasible solution"))
+            if options.time_limit_seconds.is_some() =>
+        {
             Ok(empty(IlpStatus::TimeLimit))
         }
         Err(e) => Err(SolverError::Backend(e.to_string())),

@@ -1,7 +1,9 @@
 //! The exact batch optimum (SPEC §4, BASELINES.md §3.2, Formulation A): set packing over every feasible
 //! request set per vehicle, each with its optimal route by exhaustive search, solved as an ILP in two
 //! phases (most pool requests served, then least total drive time) with a relative MIP gap of 0.
-//! Assigned requests stay with their vehicle (`committed_reassignable = false`).
+//! Assigned requests stay with their vehicle (`committed_reassignable = false`). With
+//! `--set formulation=arc` the matcher solves the compact arc MILP of §3.3 instead
+//! ([`super::exact_arc`], Formulation B), an independent cross-check.
 
 use super::{MatchOutcome, Matcher, Phases, Settings};
 use crate::model::{Instance, RequestId, Seconds, Stop, VehicleId};
@@ -11,6 +13,15 @@ use ridematch_solvers::lp::{ilp_backend, solve_ilp, IlpOptions, IlpStatus, Linea
 use serde_json::json;
 use std::collections::{BTreeMap, BTreeSet};
 
+/// Which exact formulation of BASELINES.md §3 the matcher solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formulation {
+    /// `formulation=set-packing` (default): Formulation A, §3.2.
+    SetPacking,
+    /// `formulation=arc`: Formulation B, the compact three-index arc MILP of §3.3.
+    Arc,
+}
+
 /// Settings of the exact solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExactConfig {
@@ -18,18 +29,27 @@ pub struct ExactConfig {
     pub time_limit_s: Option<f64>,
     /// `max_columns = N`: refuse instances whose enumeration exceeds N columns (an error, not a guess).
     pub max_columns: usize,
+    /// `formulation = set-packing|arc`.
+    pub formulation: Formulation,
+    /// `max_arcs = N`: with `formulation=arc`, refuse models with more than N arc variables.
+    pub max_arcs: usize,
 }
 
 impl Default for ExactConfig {
     fn default() -> Self {
-        ExactConfig { time_limit_s: None, max_columns: 200_000 }
+        ExactConfig {
+            time_limit_s: None,
+            max_columns: 200_000,
+            formulation: Formulation::SetPacking,
+            max_arcs: 200_000,
+        }
     }
 }
 
 impl ExactConfig {
-    /// Reads `time_limit_s` and `max_columns`.
+    /// Reads `time_limit_s`, `max_columns`, `formulation` and `max_arcs`.
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
-        s.reject_unknown(&["time_limit_s", "max_columns"])?;
+        s.reject_unknown(&["time_limit_s", "max_columns", "formulation", "max_arcs"])?;
         let d = ExactConfig::default();
         let time_limit_s = match s.get("time_limit_s") {
             None | Some("unlimited") => None,
@@ -41,7 +61,16 @@ impl ExactConfig {
                 Some(t)
             }
         };
-        Ok(ExactConfig { time_limit_s, max_columns: s.number("max_columns", d.max_columns)? })
+        let formulation = match s.choice("formulation", &["set-packing", "arc"], "set-packing")? {
+            "arc" => Formulation::Arc,
+            _ => Formulation::SetPacking,
+        };
+        Ok(ExactConfig {
+            time_limit_s,
+            max_columns: s.number("max_columns", d.max_columns)?,
+            formulation,
+            max_arcs: s.number("max_arcs", d.max_arcs)?,
+        })
     }
 }
 
@@ -140,6 +169,9 @@ impl Matcher for Exact {
     }
 
     fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+        if self.config.formulation == Formulation::Arc {
+            return super::exact_arc::run(inst, &self.config);
+        }
         let mut phases = Phases::default();
         let columns = phases.cost(|| enumerate_columns(inst, self.config.max_columns))?;
         let pool_index: BTreeMap<RequestId, usize> = inst.pool().iter().enumerate().map(|(i, &r)| (r, i)).collect();

@@ -3,6 +3,7 @@
 //! vehicle; [`solve`] then builds the solution and runs the independent checker on it.
 
 pub mod exact;
+pub mod exact_arc;
 pub mod gmomatch;
 mod lp_assignment;
 pub mod rebalance;

@@ -1,0 +1,162 @@
+//! Formulation B, the compact arc MILP of BASELINES.md §3.3 (`--algo exact --set formulation=arc`),
+//! against Formulation A (`--algo exact`, §3.2) and the brute-force oracle of §3.4: the three-way
+//! cross-check of §3.7 on seeded tiny instances of §3.7's generator, and §3.7's hand examples.
+//!
+//! The check can fail: with constraint (10) (MTZ order) removed from `src/matching/exact_arc.rs`, the
+//! cross-check stops at its first instance with a subtour (the decoder reports a route that stops, or
+//! the optimum drops below brute force); with the order half of (8) (precedence) removed, it fails
+//! on the first instance where dropping before picking up saves drive time (verified by hand when this
+//! file was written; see ARC_README_SNIPPET.md).
+
+#[path = "common/line.rs"]
+mod line;
+#[path = "common/tiny.rs"]
+mod tiny;
+
+use line::Line;
+use ridematch::matching::exact::{Exact, ExactConfig, Formulation};
+use ridematch::matching::exact_arc::{solve_arc, ArcObjective, ArcOptions};
+use ridematch::matching::{by_name, solve, Settings};
+use ridematch::model::{Instance, Seconds, Stop};
+use tiny::{brute_force, example_g, served_drive, tiny};
+
+fn arc() -> Exact {
+    Exact { config: ExactConfig { formulation: Formulation::Arc, ..ExactConfig::default() } }
+}
+
+/// `(served, total drive)` by Formulation B through `solve` (so the checker has passed it), asserting
+/// that optimality was proven.
+fn arc_optimum(inst: &Instance) -> (usize, Seconds) {
+    let sol = solve(&arc(), inst).unwrap();
+    assert!(sol.verified);
+    assert_eq!(sol.details["exact"]["proven_optimal"], serde_json::json!(true), "{:?}", sol.details);
+    served_drive(inst, &sol)
+}
+
+/// Brute force = Formulation A = Formulation B (two phases) on `(served, total drive)` over 600 seeded
+/// instances of §3.7's generator (1–2 vehicles with 0–1 onboard and 0–1 assigned passengers each,
+/// capacity 1–3, 1–4 pool requests, pickup windows with waiting); on every third instance the
+/// single-weighted big-M form of §3.3 as well.
+#[test]
+fn brute_force_equals_set_packing_equals_arc() {
+    let mut served_total = 0;
+    for seed in 0..600u64 {
+        let inst = tiny(seed);
+        let brute = brute_force(&inst);
+        let a = served_drive(&inst, &solve(&Exact::default(), &inst).unwrap());
+        let b = arc_optimum(&inst);
+        assert_eq!((brute, a), (b, b), "seed {seed}: (brute force, set packing) vs arc");
+        if seed % 3 == 0 {
+            let big_m =
+                solve_arc(&inst, &ArcOptions { objective: ArcObjective::BigM, ..ArcOptions::default() }).unwrap();
+            assert_eq!((big_m.served, big_m.drive), b, "seed {seed}: big-M form");
+            assert_eq!(big_m.served_optimum, Some(b.0), "seed {seed}");
+        }
+        served_total += b.0;
+    }
+    // The instances are not trivial: most serve some pool request.
+    assert!(served_total > 300, "{served_total}");
+}
+
+/// §3.7 Example A (instance of §1.10): (3, 12). v1 serves {r1, r2} by 0→1→2→5→6, v2 serves r3 by
+/// 10→9→4, v3 (at 30) stays idle; serving r4 instead of r3 costs 7.
+#[test]
+fn example_a() {
+    let mut l = Line::new(0, 30, 0);
+    let r1 = l.request(1, 5, 0, 3, 10);
+    let r2 = l.request(2, 6, 0, 3, 10);
+    let r3 = l.request(9, 4, 0, 3, 11);
+    l.request(12, 17, 0, 3, 11);
+    for at in [0, 10, 30] {
+        l.vehicle(at, 0, 2);
+    }
+    let inst = l.build();
+    assert_eq!(arc_optimum(&inst), (3, 12));
+    let sol = solve_arc(&inst, &ArcOptions::default()).unwrap();
+    assert_eq!(
+        sol.plans,
+        vec![
+            vec![Stop::pickup(r1), Stop::pickup(r2), Stop::dropoff(r1), Stop::dropoff(r2)],
+            vec![Stop::pickup(r3), Stop::dropoff(r3)],
+            vec![],
+        ]
+    );
+}
+
+/// §3.7 Example G (lexicographic): (2, 8) by 0→1→2→−3→−4, although serving r1 alone costs 2.
+#[test]
+fn example_g_lexicographic() {
+    let inst = example_g();
+    assert_eq!(arc_optimum(&inst), (2, 8));
+    for objective in [ArcObjective::TwoPhase, ArcObjective::BigM] {
+        let sol = solve_arc(&inst, &ArcOptions { objective, ..ArcOptions::default() }).unwrap();
+        assert_eq!((sol.served, sol.drive, sol.served_optimum), (2, 8, Some(2)), "{objective:?}");
+    }
+}
+
+/// §3.7 Example B (§1.10, capacity): v at 0; r1: 1→3, r2: 2→4, windows [0, 3], latest drop-off 6.
+/// Capacity 1: (1, 3), only one fits and r1 by 0→1→3 is cheaper. Capacity 2: (2, 4) by P1 P2 D1 D2.
+#[test]
+fn example_b_capacity() {
+    for (cap, expected) in [(1, (1, 3)), (2, (2, 4))] {
+        let mut l = Line::new(0, 5, 0);
+        l.vehicle(0, 0, cap);
+        l.request(1, 3, 0, 3, 6);
+        l.request(2, 4, 0, 3, 6);
+        assert_eq!(arc_optimum(&l.build()), expected, "capacity {cap}");
+    }
+}
+
+/// §3.7 Example C (§1.10, onboard deadline): v at 0, capacity 2, p on board (to 10, latest drop-off
+/// 12); r: 3→8, window [0, 5], latest drop-off 9. (1, 10) by P_r(3) D_r(8) D_p(10). With capacity 1 the
+/// seat is p's until 10, too late for r: (0, 10). With p's deadline at 9 the commitments are
+/// infeasible, an error (here at validation: the current plan D_p reaches 10 > 9).
+#[test]
+fn example_c_onboard() {
+    let build = |cap: u32, p_deadline: Seconds| {
+        let mut l = Line::new(0, 12, 0);
+        let v = l.vehicle(0, 0, cap);
+        let p = l.request(0, 10, -20, -10, p_deadline);
+        l.onboard(v, p);
+        l.plan(v, vec![Stop::dropoff(p)]);
+        l.request(3, 8, 0, 5, 9);
+        l.try_build()
+    };
+    assert_eq!(arc_optimum(&build(2, 12).unwrap()), (1, 10));
+    assert_eq!(arc_optimum(&build(1, 12).unwrap()), (0, 10));
+    assert!(build(2, 9).is_err());
+}
+
+/// §3.7 Example I′ (§1.10 Example I, `committed_reassignable = false`): r1: 3→6 committed to v1 (at 0),
+/// r2: 1→−3 new, windows [0, 4], latest drop-offs 9 and 10, v2 at 6, capacity 2. (0, 6): r2 cannot be
+/// served, v1 drives 0→3→6. The reassignable variant (expected (2, 11)) is not offered: Formulation A
+/// keeps assigned requests with their vehicles, and B mirrors it.
+#[test]
+fn example_i_prime_committed_stays() {
+    let mut l = Line::new(-5, 10, 0);
+    let r1 = l.request(3, 6, 0, 4, 9);
+    l.request(1, -3, 0, 4, 10);
+    let v1 = l.vehicle(0, 0, 2);
+    l.vehicle(6, 0, 2);
+    l.assign(v1, r1);
+    l.plan(v1, vec![Stop::pickup(r1), Stop::dropoff(r1)]);
+    let inst = l.build();
+    assert_eq!(arc_optimum(&inst), (0, 6));
+    assert_eq!(served_drive(&inst, &solve(&Exact::default(), &inst).unwrap()), (0, 6));
+}
+
+/// The setting is parsed like every other: `formulation=arc` selects B, unknown values are errors.
+#[test]
+fn formulation_setting() {
+    let set = |items: &[&str]| Settings::parse(items).unwrap();
+    let mut l = Line::new(-5, 5, 0);
+    l.vehicle(0, 0, 2);
+    l.request(1, 2, 0, 10, 21);
+    let inst = l.build();
+    let sol = solve(by_name("exact", &set(&["formulation=arc"])).unwrap().as_ref(), &inst).unwrap();
+    assert!(sol.details["exact"]["formulation"].as_str().unwrap().starts_with("arc"));
+    assert_eq!(served_drive(&inst, &sol), (1, 2));
+    assert!(by_name("exact", &set(&["formulation=arcs"])).is_err());
+    let tiny_limit = by_name("exact", &set(&["formulation=arc", "max_arcs=3"])).unwrap();
+    assert!(solve(tiny_limit.as_ref(), &inst).is_err());
+}

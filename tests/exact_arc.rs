@@ -8,12 +8,16 @@
 //! on the first instance where dropping before picking up saves drive time (verified by hand when this
 //! file was written; see ARC_README_SNIPPET.md).
 
+mod common;
 #[path = "common/line.rs"]
 mod line;
 #[path = "common/tiny.rs"]
 mod tiny;
 
+use common::{build_case, grid_oracle, zone_oracle, CaseSpec};
 use line::Line;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use ridematch::matching::exact::{Exact, ExactConfig, Formulation};
 use ridematch::matching::exact_arc::{solve_arc, ArcObjective, ArcOptions};
 use ridematch::matching::{by_name, solve, Settings};
@@ -56,6 +60,60 @@ fn brute_force_equals_set_packing_equals_arc() {
     }
     // The instances are not trivial: most serve some pool request.
     assert!(served_total > 300, "{served_total}");
+}
+
+/// Brute force = Formulation A = Formulation B.
+fn three_way(inst: &Instance, what: &str) {
+    let brute = brute_force(inst);
+    let a = served_drive(inst, &solve(&Exact::default(), inst).unwrap());
+    let b = arc_optimum(inst);
+    assert_eq!((brute, a), (b, b), "{what}: (brute force, set packing) vs arc");
+}
+
+/// The three-way check on what §3.7's generator leaves out: §3.7 instances with a dwell of 0–2 per
+/// stop, pool parties of 1–2 and anchor times 0–3 (redrawn when a current plan breaks), 150 of them;
+/// and 60 two-vehicle instances of `common::build_case` on the 4 × 5 grid (20 s links, 1 onboard,
+/// 1 assigned, 3 pool requests).
+#[test]
+fn three_way_with_dwell_parties_anchor_times_and_grid() {
+    let mut done = 0;
+    for seed in 0..10_000u64 {
+        if done == 150 {
+            break;
+        }
+        let base = tiny(seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut file = base.file().clone();
+        file.dwell_s = rng.gen_range(0..=2);
+        for &r in base.pool() {
+            file.requests[r.index()].pax = rng.gen_range(1..=2);
+        }
+        for v in &mut file.vehicles {
+            v.anchor_time += rng.gen_range(0..=3);
+        }
+        if let Ok(inst) = Instance::new(file, base.oracle_arc()) {
+            three_way(&inst, &format!("varied seed {seed}"));
+            done += 1;
+        }
+    }
+    assert_eq!(done, 150);
+    for seed in 0..60 {
+        three_way(&build_case(seed, &CASE, &grid_oracle()).inst, &format!("grid seed {seed}"));
+    }
+}
+
+const CASE: CaseSpec = CaseSpec { onboard: 1, assigned: 1, new: 2, tour: 1, slack: 60 };
+
+/// The three-way check where the triangle inequality fails (the grid with a zone shortcut of
+/// `common::zone_oracle`): B's window tightening, extra arc pruning and precedence times switch off,
+/// which leaves microlp seconds per instance, so this runs on demand:
+/// `cargo test --test exact_arc -- --ignored`.
+#[test]
+#[ignore = "slow without the triangle inequality (about 1 s per instance with microlp)"]
+fn three_way_without_triangle_inequality() {
+    for seed in 0..20 {
+        three_way(&build_case(seed, &CASE, &zone_oracle()).inst, &format!("zone seed {seed}"));
+    }
 }
 
 /// §3.7 Example A (instance of §1.10): (3, 12). v1 serves {r1, r2} by 0→1→2→5→6, v2 serves r3 by

@@ -109,7 +109,7 @@ const CASE: CaseSpec = CaseSpec { onboard: 1, assigned: 1, new: 2, tour: 1, slac
 /// which leaves microlp seconds per instance, so this runs on demand:
 /// `cargo test --test exact_arc -- --ignored`.
 #[test]
-#[ignore = "slow without the triangle inequality (about 1 s per instance with microlp)"]
+#[ignore = "slow without the triangle inequality (about 3 s per instance with microlp)"]
 fn three_way_without_triangle_inequality() {
     for seed in 0..20 {
         three_way(&build_case(seed, &CASE, &zone_oracle()).inst, &format!("zone seed {seed}"));

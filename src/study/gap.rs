@@ -294,8 +294,13 @@ fn reference(inst: &Instance, exact: bool, cfg: &GapConfig) -> Result<Reference,
     let start = Instant::now();
     let mut attempt = None;
     if exact {
-        let m =
-            Exact { config: ExactConfig { time_limit_s: Some(cfg.exact_time_limit_s), max_columns: cfg.max_columns } };
+        let m = Exact {
+            config: ExactConfig {
+                time_limit_s: Some(cfg.exact_time_limit_s),
+                max_columns: cfg.max_columns,
+                ..ExactConfig::default()
+            },
+        };
         if let Ok(sol) = solve(&m, inst) {
             let d = &sol.details["exact"];
             if d["proven_optimal"].as_bool().unwrap_or(false) {

@@ -111,3 +111,13 @@ pub fn tiny(seed: u64) -> Instance {
         }
     }
 }
+
+/// BASELINES.md §3.7 Example G (lexicographic): one vehicle at 0, capacity 2; r1: 1→2 and r2: −3→−4,
+/// windows [0, 10], latest arrival 21. Expected (2, 8) via 0→1→2→−3→−4.
+pub fn example_g() -> Instance {
+    let mut l = Line::new(-5, 5, 0);
+    l.vehicle(0, 0, 2);
+    l.request(1, 2, 0, 10, 21);
+    l.request(-3, -4, 0, 10, 21);
+    l.build()
+}

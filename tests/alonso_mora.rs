@@ -19,7 +19,7 @@ use ridematch::generate::{generate_batch, BatchConfig};
 use ridematch::matching::alonso_mora::{
     greedy, solve_trips, trip_graph, AlonsoMora, AlonsoMoraConfig, TripEdge, TripProblem,
 };
-use ridematch::matching::exact::Exact;
+use ridematch::matching::exact::{Exact, ExactConfig};
 use ridematch::matching::{solve, Matcher};
 use ridematch::model::{Instance, RequestId, Seconds, Solution, Stop, VehicleId};
 use ridematch::network::downtown;
@@ -245,24 +245,6 @@ fn brute_force_trips(inst: &Instance, cost: RouteCost) -> BTreeMap<(u32, Vec<u32
     out
 }
 
-/// An instance of the §3.7 generator without assigned requests (the §3.5 reduction's setting).
-fn tiny_uncommitted(seed: u64) -> Instance {
-    (0..)
-        .map(|k| tiny::tiny(seed.wrapping_add(k)))
-        .find(|i| i.vehicles().iter().all(|v| v.assigned.is_empty()))
-        .unwrap()
-}
-
-/// `(served pool requests, total drive)` of a solution whose plans may serve reassigned requests.
-fn served_drive(inst: &Instance, sol: &Solution) -> (usize, Seconds) {
-    let drive = inst
-        .vehicles()
-        .iter()
-        .map(|v| check_plan(inst, v.id, &plan_of(sol, v.id), Holding::Reassignable).unwrap().drive_time)
-        .sum();
-    (sol.served_count, drive)
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
@@ -277,15 +259,17 @@ proptest! {
     }
 
     /// BASELINES.md §3.5: configured as the exact problem (incremental drive, no caps, lexicographic
-    /// penalty), AM's optimum equals Formulation A's on (served, total drive).
+    /// penalty), AM's optimum equals Formulation A's with reassignable commitments on (served, total
+    /// drive), en-route vehicles with onboard and assigned passengers included.
     #[test]
     fn exact_configuration_equals_exact(seed in any::<u64>()) {
-        let inst = tiny_uncommitted(seed);
+        let inst = tiny::tiny(seed);
         let am = solve(&AlonsoMora::new(AlonsoMoraConfig::exact_equivalent()), &inst).unwrap();
-        let ex = solve(&Exact::default(), &inst).unwrap();
-        prop_assert!(am.verified);
+        let cfg = ExactConfig { committed_reassignable: true, ..ExactConfig::default() };
+        let ex = solve(&Exact { config: cfg }, &inst).unwrap();
+        prop_assert!(am.verified && ex.verified);
         prop_assert_eq!(&am.details["alonso_mora"]["ilp"]["proven_optimal"], &json!(true));
-        prop_assert_eq!(served_drive(&inst, &am), tiny::served_drive(&inst, &ex));
+        prop_assert_eq!(tiny::served_drive(&inst, &am), tiny::served_drive(&inst, &ex));
     }
 }
 

@@ -6,12 +6,14 @@ mod line;
 #[path = "common/tiny.rs"]
 mod tiny;
 
+use line::Line;
 use proptest::prelude::*;
-use ridematch::matching::exact::Exact;
+use ridematch::matching::exact::{Exact, ExactConfig};
 use ridematch::matching::gmomatch::GmoMatch;
 use ridematch::matching::simonetto::{paper_config, Simonetto};
 use ridematch::matching::solve;
-use tiny::{brute_force, example_g, served_drive, tiny};
+use ridematch::model::Stop;
+use tiny::{brute_force, brute_force_reassignable, example_g, served_drive, tiny};
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
@@ -39,4 +41,39 @@ fn example_g_lexicographic() {
     let inst = example_g();
     let sol = solve(&Exact::default(), &inst).unwrap();
     assert_eq!(served_drive(&inst, &sol), (2, 8));
+}
+
+fn reassignable() -> Exact {
+    Exact { config: ExactConfig { committed_reassignable: true, ..ExactConfig::default() } }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(600))]
+
+    /// The committed-reassignable variant equals its brute force (assigned requests may move, never
+    /// be dropped).
+    #[test]
+    fn reassignable_equals_brute_force(seed in any::<u64>()) {
+        let inst = tiny(seed);
+        let sol = solve(&reassignable(), &inst).unwrap();
+        prop_assert!(sol.verified && sol.assigned_reassignable);
+        prop_assert_eq!(served_drive(&inst, &sol), brute_force_reassignable(&inst));
+    }
+}
+
+/// BASELINES.md §3.7 Example I′: r1 committed to v1; with the flag false r2 cannot be served (0, 6);
+/// with it true v1 takes r2 and v2 takes r1 (2, 11).
+#[test]
+fn example_i_prime_both_flags() {
+    let mut l = Line::new(-5, 10, 0);
+    let r1 = l.request(3, 6, 0, 4, 9);
+    l.request(1, -3, 0, 4, 10);
+    let v1 = l.vehicle(0, 0, 2);
+    l.vehicle(6, 0, 2);
+    l.assign(v1, r1);
+    l.plan(v1, vec![Stop::pickup(r1), Stop::dropoff(r1)]);
+    let inst = l.build();
+    assert_eq!(served_drive(&inst, &solve(&Exact::default(), &inst).unwrap()), (0, 6));
+    // Served counts pool requests only: r2 (r1 was already assigned) — the spec's 2 counts both.
+    assert_eq!(served_drive(&inst, &solve(&reassignable(), &inst).unwrap()), (1, 11));
 }

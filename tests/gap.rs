@@ -23,6 +23,9 @@ fn untimed(summary: &Value) -> Value {
     let mut recs = summary["records"].clone();
     for r in recs.as_array_mut().unwrap() {
         r["reference"]["time_s"] = Value::Null;
+        if r["reference_reassignable"].is_object() {
+            r["reference_reassignable"]["time_s"] = Value::Null;
+        }
         let outcomes = r["outcomes"].as_array_mut().unwrap();
         outcomes.retain(|o| o["time_limited"] == false);
         for o in outcomes {
@@ -54,13 +57,15 @@ fn quick_study() {
     assert_eq!(records.len(), 4);
     let mut bounded = 0;
     for r in records {
-        let reference = &r["reference"];
         for o in r["outcomes"].as_array().unwrap() {
             assert_eq!(o["verified"], Value::Bool(true), "{o}");
-            // Alonso-Mora may reassign requests, a larger feasible set than the reference's.
-            if o["algorithm"].as_str().unwrap().starts_with("alonso-mora") {
-                continue;
-            }
+            // Alonso-Mora may reassign requests: its reference is the reassignable one, when there is one.
+            let am = o["algorithm"].as_str().unwrap().starts_with("alonso-mora");
+            let reference = if am && !r["reference_reassignable"].is_null() {
+                &r["reference_reassignable"]
+            } else {
+                &r["reference"]
+            };
             if let Some(s) = reference["served"]
                 .as_u64()
                 .filter(|_| reference["proven"] == true || reference["kind"].as_str().unwrap().ends_with("lp bound"))

@@ -1,7 +1,8 @@
 //! The exact batch optimum (SPEC §4, BASELINES.md §3.2, Formulation A): set packing over every feasible
 //! request set per vehicle, each with its optimal route by exhaustive search, solved as an ILP in two
 //! phases (most pool requests served, then least total drive time) with a relative MIP gap of 0.
-//! Assigned requests stay with their vehicle (`committed_reassignable = false`). With
+//! Assigned requests stay with their vehicle by default; with `committed_reassignable=true` they may
+//! move to any vehicle but must stay served (AM's must-serve rule, BASELINES.md §3.1 variant). With
 //! `--set formulation=arc` the matcher solves the compact arc MILP of §3.3 instead
 //! ([`super::exact_arc`], Formulation B), an independent cross-check.
 
@@ -33,6 +34,8 @@ pub struct ExactConfig {
     pub formulation: Formulation,
     /// `max_arcs = N`: with `formulation=arc`, refuse models with more than N arc variables.
     pub max_arcs: usize,
+    /// `committed_reassignable = false|true` (set packing only).
+    pub committed_reassignable: bool,
 }
 
 impl Default for ExactConfig {
@@ -42,36 +45,48 @@ impl Default for ExactConfig {
             max_columns: 200_000,
             formulation: Formulation::SetPacking,
             max_arcs: 200_000,
+            committed_reassignable: false,
         }
     }
 }
 
 impl ExactConfig {
-    /// Reads `time_limit_s`, `max_columns`, `formulation` and `max_arcs`.
+    /// Reads `time_limit_s`, `max_columns`, `formulation`, `max_arcs` and `committed_reassignable`.
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
-        s.reject_unknown(&["time_limit_s", "max_columns", "formulation", "max_arcs"])?;
+        s.reject_unknown(&["time_limit_s", "max_columns", "formulation", "max_arcs", "committed_reassignable"])?;
         let d = ExactConfig::default();
         let time_limit_s = s.seconds("time_limit_s", d.time_limit_s)?;
         let formulation = match s.choice("formulation", &["set-packing", "arc"], "set-packing")? {
             "arc" => Formulation::Arc,
             _ => Formulation::SetPacking,
         };
+        let committed_reassignable = s.choice("committed_reassignable", &["false", "true"], "false")? == "true";
+        if committed_reassignable && formulation == Formulation::Arc {
+            return Err(Error::invalid(
+                "--set committed_reassignable",
+                "only the set-packing formulation has the reassignable variant",
+            ));
+        }
         Ok(ExactConfig {
             time_limit_s,
             max_columns: s.number("max_columns", d.max_columns)?,
             formulation,
             max_arcs: s.number("max_arcs", d.max_arcs)?,
+            committed_reassignable,
         })
     }
 }
 
-/// A column: vehicle `k` serves pool set `set` (with its own commitments) by `plan`, driving `drive`.
+/// A column: vehicle `k` serves the set `set` (besides its onboard passengers and, unless assigned
+/// requests are reassignable, its own commitments) by `plan`, driving `drive`.
 #[derive(Clone, Debug)]
 pub struct Column {
     /// The vehicle.
     pub vehicle: VehicleId,
-    /// Pool requests served, sorted.
+    /// Requests picked up, sorted: pool requests, and with reassignment also assigned ones.
     pub set: Vec<RequestId>,
+    /// How many of `set` are pool requests (the count the objective maximises).
+    pub served: usize,
     /// Optimal drive time of the route serving the vehicle's onboard, assigned and `set`.
     pub drive: Seconds,
     /// That route.
@@ -86,13 +101,27 @@ pub struct Column {
 /// # Errors
 /// More than `max_columns` columns.
 pub fn enumerate_columns(inst: &Instance, max_columns: usize) -> Result<Vec<Column>, Error> {
+    enumerate_columns_with(inst, max_columns, false)
+}
+
+/// [`enumerate_columns`]; with `reassignable`, a vehicle's fixed part is only its onboard passengers and
+/// every assigned request is a candidate for every vehicle.
+///
+/// # Errors
+/// More than `max_columns` columns.
+pub fn enumerate_columns_with(inst: &Instance, max_columns: usize, reassignable: bool) -> Result<Vec<Column>, Error> {
     let tt = inst.oracle();
     let closure = tt.triangle_inequality();
     let mut columns = Vec::new();
+    let mut open: Vec<RequestId> = inst.pool().to_vec();
+    if reassignable {
+        inst.vehicles().iter().for_each(|v| open.extend(&v.assigned));
+        open.sort_unstable();
+    }
+    let in_pool = |r: RequestId| inst.holder(r).is_none();
     for veh in inst.vehicles() {
-        let own: Vec<RequestId> = veh.assigned.clone();
-        let cands: Vec<RequestId> = inst
-            .pool()
+        let own: Vec<RequestId> = if reassignable { Vec::new() } else { veh.assigned.clone() };
+        let cands: Vec<RequestId> = open
             .iter()
             .copied()
             .filter(|&r| {
@@ -103,8 +132,18 @@ pub fn enumerate_columns(inst: &Instance, max_columns: usize) -> Result<Vec<Colu
             let pickups: Vec<RequestId> = own.iter().chain(set).copied().collect();
             best_route(inst, veh.id, &pickups, RouteCost::Drive)
         };
-        let empty = route(&[]).expect("a valid instance's vehicles can serve their own commitments");
-        columns.push(Column { vehicle: veh.id, set: Vec::new(), drive: empty.cost, plan: empty.plan });
+        match route(&[]) {
+            Some(empty) => columns.push(Column {
+                vehicle: veh.id,
+                set: Vec::new(),
+                served: 0,
+                drive: empty.cost,
+                plan: empty.plan,
+            }),
+            // Only with reassignment (the onboard-only route of a network without the triangle
+            // inequality): the vehicle must then take some request set.
+            None => assert!(reassignable, "a valid instance's vehicles can serve their own commitments"),
+        }
         let mut feasible: BTreeSet<Vec<usize>> = BTreeSet::new();
         feasible.insert(Vec::new());
         let mut frontier: Vec<Vec<usize>> = vec![Vec::new()];
@@ -126,7 +165,8 @@ pub fn enumerate_columns(inst: &Instance, max_columns: usize) -> Result<Vec<Colu
                     }
                     let requests: Vec<RequestId> = set.iter().map(|&i| cands[i]).collect();
                     if let Some(b) = route(&requests) {
-                        columns.push(Column { vehicle: veh.id, set: requests, drive: b.cost, plan: b.plan });
+                        let served = requests.iter().filter(|&&r| in_pool(r)).count();
+                        columns.push(Column { vehicle: veh.id, set: requests, served, drive: b.cost, plan: b.plan });
                         if columns.len() > max_columns {
                             return Err(Error::invalid(
                                 "--algo exact",
@@ -164,36 +204,46 @@ impl Matcher for Exact {
             return super::exact_arc::run(inst, &self.config);
         }
         let mut phases = Phases::default();
-        let columns = phases.cost(|| enumerate_columns(inst, self.config.max_columns))?;
-        let pool_index: BTreeMap<RequestId, usize> = inst.pool().iter().enumerate().map(|(i, &r)| (r, i)).collect();
+        let reassignable = self.config.committed_reassignable;
+        let columns = phases.cost(|| enumerate_columns_with(inst, self.config.max_columns, reassignable))?;
+        // Rows: every pool request (at most once) and, with reassignment, every assigned request
+        // (exactly once).
+        let mut open: Vec<RequestId> = inst.pool().to_vec();
+        if reassignable {
+            inst.vehicles().iter().for_each(|v| open.extend(&v.assigned));
+        }
+        let row_of: BTreeMap<RequestId, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
         let opts = IlpOptions { time_limit_seconds: self.config.time_limit_s, exact: true, mip_gap: None };
         let ilp_err = |e: ridematch_solvers::SolverError| Error::invalid("--algo exact", e.to_string());
         let model = |phase2: Option<usize>| {
             let mut m = LinearModel::default();
             for c in &columns {
                 let cost = match phase2 {
-                    None => -(c.set.len() as f64),
+                    None => -(c.served as f64),
                     Some(_) => c.drive as f64,
                 };
                 m.add_var(VarSpec::binary(), cost);
             }
             let mut per_vehicle: Vec<Vec<(usize, f64)>> = vec![Vec::new(); inst.vehicles().len()];
-            let mut per_request: Vec<Vec<(usize, f64)>> = vec![Vec::new(); inst.pool().len()];
+            let mut per_request: Vec<Vec<(usize, f64)>> = vec![Vec::new(); open.len()];
             for (j, c) in columns.iter().enumerate() {
                 per_vehicle[c.vehicle.index()].push((j, 1.0));
                 for r in &c.set {
-                    per_request[pool_index[r]].push((j, 1.0));
+                    per_request[row_of[r]].push((j, 1.0));
                 }
             }
             for row in per_vehicle {
                 m.add_row(row, Sense::Eq, 1.0);
             }
-            for row in per_request.into_iter().filter(|r| !r.is_empty()) {
-                m.add_row(row, Sense::Le, 1.0);
+            for (k, row) in per_request.into_iter().enumerate() {
+                if k >= inst.pool().len() {
+                    m.add_row(row, Sense::Eq, 1.0);
+                } else if !row.is_empty() {
+                    m.add_row(row, Sense::Le, 1.0);
+                }
             }
             if let Some(n) = phase2 {
-                let served: Vec<(usize, f64)> =
-                    columns.iter().enumerate().map(|(j, c)| (j, c.set.len() as f64)).collect();
+                let served: Vec<(usize, f64)> = columns.iter().enumerate().map(|(j, c)| (j, c.served as f64)).collect();
                 m.add_row(served, Sense::Eq, n as f64);
             }
             m
@@ -230,8 +280,10 @@ impl Matcher for Exact {
                 "objective": "lexicographic: most pool requests served, then least total drive time",
                 "backend": ilp_backend(),
                 "mip_gap": 0.0,
+                "committed_reassignable": reassignable,
             }),
         );
-        Ok(MatchOutcome { plans, holding: Holding::Own, timing: phases.timing(), details, rebalancing: Vec::new() })
+        let holding = if reassignable { Holding::Reassignable } else { Holding::Own };
+        Ok(MatchOutcome { plans, holding, timing: phases.timing(), details, rebalancing: Vec::new() })
     }
 }

@@ -148,8 +148,9 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
          per unserved request. Gaps are relative: served gap `(served* − served) / served*`, drive gap \
          `(drive − drive*) / drive*` on instances with equal served, weighted gap likewise. Families marked \
          \"LP bound\" compare with the set-packing LP relaxation's bound on served requests (an upper bound on \
-         the true gap). Alonso-Mora may move assigned requests between vehicles (its must-serve rule), which the \
-         exact reference does not, so its gaps on en-route fleets can be negative.\n\n",
+         the true gap). Alonso-Mora may move assigned requests between vehicles (its must-serve rule): on fleets \
+         with assigned requests it is compared with the committed-reassignable optimum (or its LP bound) \
+         instead, so every gap is measured within the algorithm's own feasible set.\n\n",
         study.network, c.instances, c.seed, study.backend, c.exact_time_limit_s, c.penalty_s
     );
     let mut t = Table::new(&[

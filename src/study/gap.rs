@@ -5,7 +5,7 @@
 
 use super::stats::Summary;
 use crate::generate::{generate_batch, BatchConfig, DemandModel, OdSampler, DEFAULT_HOTSPOTS};
-use crate::matching::exact::{enumerate_columns, Exact, ExactConfig};
+use crate::matching::exact::{enumerate_columns_with, Exact, ExactConfig};
 use crate::matching::{by_name, solve, Settings};
 use crate::model::{Instance, Seconds, Solution, Stop};
 use crate::network::{downtown, TravelTimes};
@@ -189,8 +189,11 @@ pub struct Record {
     pub seed: u64,
     /// Pool size.
     pub requests: usize,
-    /// The reference.
+    /// The reference: assigned requests stay with their vehicles.
     pub reference: Reference,
+    /// The reference of algorithms that may move assigned requests (Alonso-Mora): the
+    /// committed-reassignable optimum or its LP bound; `None` when no request is assigned.
+    pub reference_reassignable: Option<Reference>,
     /// Each algorithm's result.
     pub outcomes: Vec<Outcome>,
 }
@@ -265,13 +268,27 @@ pub fn run(cfg: &GapConfig) -> Result<GapStudy, Error> {
                 Demand::Hotspots => &hotspots,
             };
             let inst = generate_batch("downtown", &oracle, sampler, &batch).map_err(where_)?;
-            let reference = reference(&inst, fam.exact, cfg).map_err(where_)?;
+            let reference = reference_for(&inst, fam.exact, false, cfg).map_err(where_)?;
+            let committed = inst.vehicles().iter().any(|v| !v.assigned.is_empty());
+            let reference_reassignable =
+                if committed { Some(reference_for(&inst, fam.exact, true, cfg).map_err(where_)?) } else { None };
             let mut outcomes = Vec::new();
             for (label, m) in &matchers {
                 let sol = solve(m.as_ref(), &inst).map_err(where_)?;
-                outcomes.push(outcome(label, &inst, &sol, &reference, cfg.penalty_s));
+                let r = match &reference_reassignable {
+                    Some(r) if sol.assigned_reassignable => r,
+                    _ => &reference,
+                };
+                outcomes.push(outcome(label, &inst, &sol, r, cfg.penalty_s));
             }
-            records.push(Record { family: fam.name.clone(), seed, requests: fam.requests, reference, outcomes });
+            records.push(Record {
+                family: fam.name.clone(),
+                seed,
+                requests: fam.requests,
+                reference,
+                reference_reassignable,
+                outcomes,
+            });
         }
     }
     let aggregates = aggregate(cfg, &records);
@@ -290,7 +307,10 @@ pub fn drive_time(inst: &Instance, sol: &Solution) -> Seconds {
         .sum()
 }
 
-fn reference(inst: &Instance, exact: bool, cfg: &GapConfig) -> Result<Reference, Error> {
+/// The proven optimum (with `exact`), else the LP bound on served requests; with `reassignable`, of
+/// the committed-reassignable variant (whose LP bound relaxes "assigned exactly once" to "at most once",
+/// still an upper bound).
+fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConfig) -> Result<Reference, Error> {
     let start = Instant::now();
     let mut attempt = None;
     if exact {
@@ -298,6 +318,7 @@ fn reference(inst: &Instance, exact: bool, cfg: &GapConfig) -> Result<Reference,
             config: ExactConfig {
                 time_limit_s: Some(cfg.exact_time_limit_s),
                 max_columns: cfg.max_columns,
+                committed_reassignable: reassignable,
                 ..ExactConfig::default()
             },
         };
@@ -325,20 +346,24 @@ fn reference(inst: &Instance, exact: bool, cfg: &GapConfig) -> Result<Reference,
         columns,
         time_s: start.elapsed().as_secs_f64(),
     };
-    let columns = match enumerate_columns(inst, cfg.max_columns) {
+    let columns = match enumerate_columns_with(inst, cfg.max_columns, reassignable) {
         Ok(c) => c,
         Err(_) => return Ok(none(format!("none: {note}more than {} columns", cfg.max_columns), cfg.max_columns)),
     };
-    let pool: std::collections::BTreeMap<_, usize> = inst.pool().iter().enumerate().map(|(i, &r)| (r, i)).collect();
+    let mut open: Vec<_> = inst.pool().to_vec();
+    if reassignable {
+        inst.vehicles().iter().for_each(|v| open.extend(&v.assigned));
+    }
+    let row: std::collections::BTreeMap<_, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
     let packing: Vec<PackingColumn> = columns
         .iter()
         .map(|c| PackingColumn {
-            elements: c.set.iter().map(|r| pool[r]).collect(),
-            cost: -(c.set.len() as f64),
+            elements: c.set.iter().map(|r| row[r]).collect(),
+            cost: -(c.served as f64),
             group: Some(c.vehicle.index()),
         })
         .collect();
-    let lp = set_packing_model(inst.pool().len(), &packing, true)
+    let lp = set_packing_model(open.len(), &packing, true)
         .and_then(|m| solve_lp_clarabel(&m, Some(cfg.exact_time_limit_s)))
         .map_err(|e| Error::invalid("gap study LP bound", e.to_string()))?;
     if lp.status != LpStatus::Optimal {

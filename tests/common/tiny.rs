@@ -11,6 +11,7 @@ use ridematch::routing::{best_route, check_plan, Holding, RouteCost};
 
 /// `(served, total drive)` of a solution, the drive recomputed by the checker.
 pub fn served_drive(inst: &Instance, sol: &Solution) -> (usize, Seconds) {
+    let holding = if sol.assigned_reassignable { Holding::Reassignable } else { Holding::Own };
     let drive = inst
         .vehicles()
         .iter()
@@ -21,7 +22,7 @@ pub fn served_drive(inst: &Instance, sol: &Solution) -> (usize, Seconds) {
                 .find(|s| s.id == v.id)
                 .map(|s| s.stops.iter().map(|x| Stop { request: x.request, kind: x.kind }).collect())
                 .unwrap_or_default();
-            check_plan(inst, v.id, &plan, Holding::Own).unwrap().drive_time
+            check_plan(inst, v.id, &plan, holding).unwrap().drive_time
         })
         .sum();
     (sol.served_count, drive)
@@ -120,4 +121,39 @@ pub fn example_g() -> Instance {
     l.request(1, 2, 0, 10, 21);
     l.request(-3, -4, 0, 10, 21);
     l.build()
+}
+
+/// BASELINES.md §3.4 for the committed-reassignable variant (§3.1): every map of pool and assigned
+/// requests to vehicles (assigned ones never to none), each vehicle routed for its onboard passengers
+/// and its set; the lexicographic optimum of (most pool requests served, least total drive).
+pub fn brute_force_reassignable(inst: &Instance) -> (usize, Seconds) {
+    let mut open: Vec<RequestId> = inst.pool().to_vec();
+    inst.vehicles().iter().for_each(|v| open.extend(&v.assigned));
+    let k = inst.vehicles().len();
+    let mut best = (0usize, Seconds::MAX);
+    for code in 0..(k + 1).pow(open.len() as u32) {
+        let mut sets: Vec<Vec<RequestId>> = vec![Vec::new(); k];
+        let (mut c, mut served, mut ok) = (code, 0, true);
+        for &r in &open {
+            let who = c % (k + 1);
+            c /= k + 1;
+            if who < k {
+                sets[who].push(r);
+                served += usize::from(inst.holder(r).is_none());
+            } else if inst.holder(r).is_some() {
+                ok = false;
+            }
+        }
+        let mut drive = 0;
+        for (v, set) in inst.vehicles().iter().zip(&sets) {
+            match best_route(inst, v.id, set, RouteCost::Drive) {
+                Some(b) if ok => drive += b.cost,
+                _ => ok = false,
+            }
+        }
+        if ok && (served > best.0 || (served == best.0 && drive < best.1)) {
+            best = (served, drive);
+        }
+    }
+    best
 }

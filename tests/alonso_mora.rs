@@ -183,14 +183,8 @@ fn example_f_must_serve() {
 /// Example I: a committed request moves to another vehicle so that both are served.
 #[test]
 fn example_i_reassignment() {
-    let mut l = Line::new(-5, 10, 0);
-    let r1 = l.request(3, 6, 0, 4, 9);
-    let r2 = l.request(1, -3, 0, 4, 10);
-    let v1 = l.vehicle(0, 0, 2);
-    let v2 = l.vehicle(6, 0, 2);
-    l.assign(v1, r1);
-    l.plan(v1, vec![Stop::pickup(r1), Stop::dropoff(r1)]);
-    let inst = l.build();
+    let inst = tiny::example_i();
+    let (r1, r2, v1, v2) = (r(0), r(1), v(0), v(1));
     let t = trips(&inst, &lossless());
     assert_eq!(t.get(&(0, vec![0])), Some(&3));
     assert_eq!(t.get(&(0, vec![1])), Some(&1));

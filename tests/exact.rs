@@ -6,14 +6,12 @@ mod line;
 #[path = "common/tiny.rs"]
 mod tiny;
 
-use line::Line;
 use proptest::prelude::*;
 use ridematch::matching::exact::{Exact, ExactConfig};
 use ridematch::matching::gmomatch::GmoMatch;
 use ridematch::matching::simonetto::{paper_config, Simonetto};
 use ridematch::matching::solve;
-use ridematch::model::Stop;
-use tiny::{brute_force, brute_force_reassignable, example_g, served_drive, tiny};
+use tiny::{brute_force, brute_force_reassignable, example_g, example_i, served_drive, tiny};
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
@@ -65,14 +63,7 @@ proptest! {
 /// with it true v1 takes r2 and v2 takes r1 (2, 11).
 #[test]
 fn example_i_prime_both_flags() {
-    let mut l = Line::new(-5, 10, 0);
-    let r1 = l.request(3, 6, 0, 4, 9);
-    l.request(1, -3, 0, 4, 10);
-    let v1 = l.vehicle(0, 0, 2);
-    l.vehicle(6, 0, 2);
-    l.assign(v1, r1);
-    l.plan(v1, vec![Stop::pickup(r1), Stop::dropoff(r1)]);
-    let inst = l.build();
+    let inst = example_i();
     assert_eq!(served_drive(&inst, &solve(&Exact::default(), &inst).unwrap()), (0, 6));
     // Served counts pool requests only: r2 (r1 was already assigned) — the spec's 2 counts both.
     assert_eq!(served_drive(&inst, &solve(&reassignable(), &inst).unwrap()), (1, 11));

@@ -187,18 +187,11 @@ fn example_c_onboard() {
 
 /// §3.7 Example I′ (§1.10 Example I, `committed_reassignable = false`): r1: 3→6 committed to v1 (at 0),
 /// r2: 1→−3 new, windows [0, 4], latest drop-offs 9 and 10, v2 at 6, capacity 2. (0, 6): r2 cannot be
-/// served, v1 drives 0→3→6. The reassignable variant (expected (2, 11)) is not offered: Formulation A
-/// keeps assigned requests with their vehicles, and B mirrors it.
+/// served, v1 drives 0→3→6. (The reassignable variant exists for Formulation A only; B keeps assigned
+/// requests with their vehicles.)
 #[test]
 fn example_i_prime_committed_stays() {
-    let mut l = Line::new(-5, 10, 0);
-    let r1 = l.request(3, 6, 0, 4, 9);
-    l.request(1, -3, 0, 4, 10);
-    let v1 = l.vehicle(0, 0, 2);
-    l.vehicle(6, 0, 2);
-    l.assign(v1, r1);
-    l.plan(v1, vec![Stop::pickup(r1), Stop::dropoff(r1)]);
-    let inst = l.build();
+    let inst = tiny::example_i();
     assert_eq!(arc_optimum(&inst), (0, 6));
     assert_eq!(served_drive(&inst, &solve(&Exact::default(), &inst).unwrap()), (0, 6));
 }

@@ -123,6 +123,19 @@ pub fn example_g() -> Instance {
     l.build()
 }
 
+/// BASELINES.md §1.10 Example I (§3.7 Example I′): r1: 3→6 (request 0) committed to v1 at 0, r2: 1→−3
+/// (request 1) new, windows [0, 4], latest drop-offs 9 and 10, v2 at 6, capacity 2.
+pub fn example_i() -> Instance {
+    let mut l = Line::new(-5, 10, 0);
+    let r1 = l.request(3, 6, 0, 4, 9);
+    l.request(1, -3, 0, 4, 10);
+    let v1 = l.vehicle(0, 0, 2);
+    l.vehicle(6, 0, 2);
+    l.assign(v1, r1);
+    l.plan(v1, vec![Stop::pickup(r1), Stop::dropoff(r1)]);
+    l.build()
+}
+
 /// BASELINES.md §3.4 for the committed-reassignable variant (§3.1): every map of pool and assigned
 /// requests to vehicles (assigned ones never to none), each vehicle routed for its onboard passengers
 /// and its set; the lexicographic optimum of (most pool requests served, least total drive).

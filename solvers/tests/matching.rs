@@ -344,3 +344,42 @@ fn many_copies_of_a_nested_case() {
     let one = solve_checked(13, &base, MaxWeight);
     assert_eq!(m.weight, one.weight * copies as i64);
 }
+
+/// Random graphs far beyond brute force (up to 400 vertices, sparse to dense, few or many distinct weights):
+/// the dual certificate proves optimality, and in maximum-cardinality mode the cardinality matches the
+/// independent unweighted algorithm.
+fn medium_graph() -> impl Strategy<Value = (usize, Vec<(usize, usize, i64)>)> {
+    (2usize..=400, 1usize..=8, prop_oneof![Just(3i64), Just(20), Just(1000)], any::<u64>()).prop_map(
+        |(n, degree, wmax, seed)| {
+            let mut state = seed | 1;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state
+            };
+            let edges = (0..n * degree / 2)
+                .filter_map(|_| {
+                    let (a, b) = ((next() % n as u64) as usize, (next() % n as u64) as usize);
+                    (a != b).then(|| (a, b, (next() % wmax as u64) as i64 - 1))
+                })
+                .collect();
+            (n, edges)
+        },
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn medium_random_graphs_have_valid_certificates((n, edges) in medium_graph()) {
+        let g = WeightedGraph::new(n, &edges).unwrap();
+        let m = max_weight_matching(&g, MaxWeight);
+        prop_assert_eq!(verify_certificate(&g, &m), Ok(()));
+        let c = max_weight_matching(&g, MaxCard);
+        prop_assert_eq!(verify_certificate(&g, &c), Ok(()));
+        prop_assert_eq!(c.cardinality, max_cardinality(&g));
+        prop_assert!(c.weight <= m.weight);
+    }
+}

@@ -1,0 +1,111 @@
+//! The nested blossom structure: which top-level blossom holds each vertex, each blossom's cycle of
+//! sub-blossoms with the edges joining them, and rotation of a blossom when an augmenting path enters it.
+//!
+//! Ids `0..n` are the vertices (trivial blossoms), ids `n..2n` the non-trivial blossoms (at most `n/2` are
+//! alive at once). Edges are named by endpoints: endpoint `2k` is the first vertex of edge `k`, `2k + 1` the
+//! second, so `p ^ 1` is the other end of the edge of endpoint `p`.
+
+pub(super) const NIL: usize = usize::MAX;
+
+pub(super) struct Blossoms {
+    n: usize,
+    /// Enclosing blossom, `NIL` for top-level ones.
+    pub parent: Vec<usize>,
+    /// Sub-blossoms in cyclic order, starting with the one holding the base.
+    pub childs: Vec<Vec<usize>>,
+    /// `endps[b][i]` is the endpoint, in `childs[b][i]`, of the edge joining it to `childs[b][i + 1]`.
+    pub endps: Vec<Vec<usize>>,
+    /// Base vertex; `NIL` for an unused blossom id.
+    pub base: Vec<usize>,
+    /// Top-level blossom of each vertex.
+    pub top: Vec<usize>,
+    unused: Vec<usize>,
+}
+
+impl Blossoms {
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            parent: vec![NIL; 2 * n],
+            childs: vec![Vec::new(); 2 * n],
+            endps: vec![Vec::new(); 2 * n],
+            base: (0..n).chain(std::iter::repeat_n(NIL, n)).collect(),
+            top: (0..n).collect(),
+            unused: (n..2 * n).rev().collect(),
+        }
+    }
+
+    /// A fresh blossom id (the caller fills its fields).
+    pub fn alloc(&mut self) -> usize {
+        self.unused.pop().expect("at most n/2 blossoms are alive")
+    }
+
+    /// Gives the id of an expanded blossom back.
+    pub fn release(&mut self, b: usize) {
+        self.childs[b].clear();
+        self.endps[b].clear();
+        self.base[b] = NIL;
+        self.parent[b] = NIL;
+        self.unused.push(b);
+    }
+
+    /// Appends the vertices of `b` to `out` (in no particular order).
+    pub fn leaves(&self, b: usize, out: &mut Vec<usize>) {
+        let start = out.len();
+        out.push(b);
+        let mut i = start;
+        while i < out.len() {
+            let x = out[i];
+            if x >= self.n {
+                out.swap_remove(i);
+                out.extend_from_slice(&self.childs[x]);
+            } else {
+                i += 1;
+            }
+        }
+    }
+
+    /// Makes `b` the top-level blossom of all its vertices.
+    pub fn set_top(&mut self, b: usize, scratch: &mut Vec<usize>) {
+        scratch.clear();
+        self.leaves(b, scratch);
+        for &x in scratch.iter() {
+            self.top[x] = b;
+        }
+    }
+
+    /// Swaps matched and unmatched edges on the even path from the base of `b` to vertex `v` inside it, so
+    /// that `v` becomes the base (recursively in the sub-blossoms). `mate[x]` is the endpoint of `x`'s mate.
+    pub fn augment(&mut self, b: usize, v: usize, mate: &mut [usize], endpoint: &[usize]) {
+        let mut t = v;
+        while self.parent[t] != b {
+            t = self.parent[t];
+        }
+        if t >= self.n {
+            self.augment(t, v, mate, endpoint);
+        }
+        let len = self.childs[b].len() as isize;
+        let i = self.childs[b].iter().position(|&c| c == t).expect("child") as isize;
+        let (mut j, jstep, trick) = if i & 1 == 1 { (i - len, 1, 0) } else { (i, -1, 1) };
+        while j != 0 {
+            j += jstep;
+            let t1 = self.childs[b][j.rem_euclid(len) as usize];
+            let p = self.endps[b][(j - trick as isize).rem_euclid(len) as usize] ^ trick;
+            if t1 >= self.n {
+                self.augment(t1, endpoint[p], mate, endpoint);
+            }
+            j += jstep;
+            let t2 = self.childs[b][j.rem_euclid(len) as usize];
+            if t2 >= self.n {
+                self.augment(t2, endpoint[p ^ 1], mate, endpoint);
+            }
+            mate[endpoint[p]] = p ^ 1;
+            mate[endpoint[p ^ 1]] = p;
+        }
+        let i = i as usize;
+        self.childs[b].rotate_left(i);
+        self.endps[b].rotate_left(i);
+        self.base[b] = self.base[self.childs[b][0]];
+        debug_assert_eq!(self.base[b], v);
+    }
+}

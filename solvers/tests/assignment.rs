@@ -65,6 +65,25 @@ proptest! {
         prop_assert_eq!(b.total_cost, expected);
     }
 
+    /// Larger square matrices with few distinct costs (many ties, long Jonker–Volgenant searches).
+    #[test]
+    fn dense_ties_match_kuhn_munkres(n in 1usize..=60, range in 1i64..8, seed in any::<u64>()) {
+        let mut state = seed | 1;
+        let costs: Vec<i64> = (0..n * n)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state % range as u64) as i64
+            })
+            .collect();
+        let a = solve_dense(n, n, &costs).unwrap();
+        let (expected, _) = kuhn_munkres_min(&Matrix::from_vec(n, n, costs.clone()).unwrap());
+        prop_assert_eq!(a.total_cost, expected);
+        let sparse = SparseCosts::from_dense(n, n, &costs).unwrap();
+        prop_assert_eq!(verify_certificate(&sparse, &a), Ok(()));
+    }
+
     /// Rectangular dense (both orientations) against the sparse solver and brute force.
     #[test]
     fn dense_rectangular((r, c) in (1usize..=6, 1usize..=6), seed in proptest::collection::vec(0i64..50, 36)) {

@@ -20,8 +20,13 @@
 //! `u = U + α`, `v = V + β`, `cost(M') ≥ k(U+V) + Σ_{M'} α + Σ_{M'} β ≥ cost(M)`.
 
 use crate::error::{Result, SolverError};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+
+mod dense;
+mod jv;
+mod sparse;
+
+use dense::{dense_hungarian, dense_jv};
+use sparse::solve_oriented;
 
 const NONE: u32 = u32::MAX;
 const INF: i64 = i64::MAX / 2;
@@ -254,294 +259,12 @@ pub fn solve_sparse(costs: &SparseCosts) -> Assignment {
     result
 }
 
-fn solve_oriented(costs: &SparseCosts) -> Assignment {
-    row_by_row(costs).unwrap_or_else(|| all_free_rows(costs))
-}
-
-/// Dijkstra workspace shared by both orders.
-struct Workspace {
-    dist: Vec<i64>,
-    pred: Vec<u32>,
-    done: Vec<bool>,
-    touched: Vec<u32>,
-    finalized: Vec<u32>,
-    heap: BinaryHeap<Reverse<(i64, bool, u32)>>,
-}
-
-impl Workspace {
-    fn new(n_cols: usize) -> Self {
-        Self {
-            dist: vec![INF; n_cols],
-            pred: vec![NONE; n_cols],
-            done: vec![false; n_cols],
-            touched: Vec::new(),
-            finalized: Vec::new(),
-            heap: BinaryHeap::new(),
-        }
-    }
-
-    /// After a shortest-path search of length `big_d`: every finalised column `j` (distance `d_j`) and
-    /// the row matched to it move their potentials by `d_j − big_d`, which keeps every reduced cost
-    /// non-negative and makes the path just found tight.
-    fn update_potentials(&self, big_d: i64, u: &mut [i64], v: &mut [i64], col_match: &[u32]) {
-        for &j in &self.finalized {
-            let j = j as usize;
-            let dj = self.dist[j];
-            v[j] += dj - big_d;
-            let k = col_match[j];
-            if k != NONE {
-                u[k as usize] += big_d - dj;
-            }
-        }
-    }
-
-    fn reset(&mut self) {
-        for &j in &self.touched {
-            self.dist[j as usize] = INF;
-            self.done[j as usize] = false;
-            self.pred[j as usize] = NONE;
-        }
-        self.touched.clear();
-        self.finalized.clear();
-        self.heap.clear();
-    }
-
-    #[inline]
-    fn relax(&mut self, costs: &SparseCosts, r: usize, dr: i64, ur: i64, v: &[i64], col_match: &[u32]) {
-        for k in costs.range(r) {
-            let j = costs.col[k] as usize;
-            if self.done[j] {
-                continue;
-            }
-            let nd = dr + costs.cost[k] - ur - v[j];
-            if nd < self.dist[j] {
-                if self.dist[j] == INF {
-                    self.touched.push(j as u32);
-                }
-                self.dist[j] = nd;
-                self.pred[j] = r as u32;
-                // Among equal distances a free column pops first: it ends the search.
-                self.heap.push(Reverse((nd, col_match[j] != NONE, j as u32)));
-            }
-        }
-    }
-
-    /// Pops until a free column is finalized; returns it and its distance.
-    fn run(&mut self, costs: &SparseCosts, u: &[i64], v: &[i64], col_match: &[u32]) -> Option<(usize, i64)> {
-        while let Some(Reverse((d, _, j))) = self.heap.pop() {
-            let j = j as usize;
-            if self.done[j] || d > self.dist[j] {
-                continue;
-            }
-            self.done[j] = true;
-            self.finalized.push(j as u32);
-            let k = col_match[j];
-            if k == NONE {
-                return Some((j, d));
-            }
-            self.relax(costs, k as usize, d, u[k as usize], v, col_match);
-        }
-        None
-    }
-}
-
-fn augment(pred: &[u32], row_match: &mut [u32], col_match: &mut [u32], sink: usize) {
-    let mut j = sink;
-    loop {
-        let r = pred[j] as usize;
-        let previous = row_match[r];
-        row_match[r] = j as u32;
-        col_match[j] = r as u32;
-        if previous == NONE {
-            break;
-        }
-        j = previous as usize;
-    }
-}
-
-fn total(costs: &SparseCosts, row_match: &[u32]) -> i64 {
-    row_match
-        .iter()
-        .enumerate()
-        .filter(|(_, &j)| j != NONE)
-        .map(|(i, &j)| costs.get(i, j as usize).expect("matched pair is an entry"))
-        .sum()
-}
-
-/// Row-by-row augmentation; `None` as soon as a non-isolated row cannot be augmented.
-fn row_by_row(costs: &SparseCosts) -> Option<Assignment> {
-    let (n, m) = (costs.n_rows, costs.n_cols);
-    let mut u = vec![0i64; n];
-    let mut v = vec![0i64; m];
-    let mut row_match = vec![NONE; n];
-    let mut col_match = vec![NONE; m];
-    let mut ws = Workspace::new(m);
-    // The JV initialisation leaves free columns at unequal potentials, harmless only when the final matching
-    // is perfect: square, and no isolated row or column (otherwise some column stays free).
-    let no_isolated_col = || {
-        let mut seen = vec![false; m];
-        costs.col.iter().for_each(|&j| seen[j as usize] = true);
-        seen.iter().all(|&x| x)
-    };
-    if n == m && (0..n).all(|i| !costs.range(i).is_empty()) && no_isolated_col() {
-        column_reduction(costs, &mut v, &mut row_match, &mut col_match);
-        augmenting_row_reduction(costs, &mut u, &mut v, &mut row_match, &mut col_match);
-    }
-    for i in 0..n {
-        let range = costs.range(i);
-        if range.is_empty() || row_match[i] != NONE {
-            continue;
-        }
-        // The new row's potential makes its cheapest reduced edge tight.
-        u[i] = range.clone().map(|k| costs.cost[k] - v[costs.col[k] as usize]).min().unwrap_or(0);
-        ws.relax(costs, i, 0, u[i], &v, &col_match);
-        let (sink, big_d) = ws.run(costs, &u, &v, &col_match)?;
-        u[i] += big_d;
-        ws.update_potentials(big_d, &mut u, &mut v, &col_match);
-        augment(&ws.pred, &mut row_match, &mut col_match, sink);
-        ws.reset();
-    }
-    let cost = total(costs, &row_match);
-    Some(Assignment::from_raw(&row_match, m, cost, u, v))
-}
-
-/// Jonker–Volgenant column reduction for square instances: `v_j = min_i c_ij`, `u = 0`, and each column is
-/// matched to its cheapest row when that row is still free (tight by construction).
-///
-/// Free columns then have unequal potentials, which only a perfect final matching makes harmless (every
-/// column is matched, so the column threshold of the certificate is void); when a row cannot be matched
-/// the caller starts over with the all-free-rows order anyway.
-fn column_reduction(costs: &SparseCosts, v: &mut [i64], row_match: &mut [u32], col_match: &mut [u32]) {
-    let m = costs.n_cols;
-    let mut best_row = vec![NONE; m];
-    v.fill(INF);
-    for i in 0..costs.n_rows {
-        for k in costs.range(i) {
-            let j = costs.col[k] as usize;
-            if costs.cost[k] < v[j] {
-                v[j] = costs.cost[k];
-                best_row[j] = i as u32;
-            }
-        }
-    }
-    for j in (0..m).rev() {
-        let i = best_row[j];
-        if i == NONE {
-            v[j] = 0;
-        } else if row_match[i as usize] == NONE {
-            row_match[i as usize] = j as u32;
-            col_match[j] = i;
-        }
-    }
-}
-
-/// Jonker–Volgenant augmenting row reduction (square instances, after [`column_reduction`]): a free row takes
-/// its cheapest column `j1` at reduced cost `u1`, lowering `v_j1` by the gap to its second cheapest `u2` so
-/// that the edge is tight and every reduced cost stays non-negative; the row it displaces is processed next.
-/// Bounded to `2n` steps; what remains is left to the shortest-path phase.
-fn augmenting_row_reduction(
-    costs: &SparseCosts,
-    u: &mut [i64],
-    v: &mut [i64],
-    row_match: &mut [u32],
-    col_match: &mut [u32],
-) {
-    let n = costs.n_rows;
-    let mut list: Vec<u32> = (0..n as u32).filter(|&i| row_match[i as usize] == NONE).collect();
-    let mut budget = 2 * n;
-    for _pass in 0..2 {
-        let mut next = Vec::new();
-        let mut idx = 0;
-        while idx < list.len() {
-            let i = list[idx] as usize;
-            idx += 1;
-            let (mut u1, mut j1, mut u2, mut j2) = (INF, NONE, INF, NONE);
-            for k in costs.range(i) {
-                let j = costs.col[k];
-                let h = costs.cost[k] - v[j as usize];
-                if h < u2 {
-                    if h < u1 || (h == u1 && col_match[j as usize] == NONE && col_match[j1 as usize] != NONE) {
-                        (u2, j2) = (u1, j1);
-                        (u1, j1) = (h, j);
-                    } else {
-                        (u2, j2) = (h, j);
-                    }
-                }
-            }
-            if j1 == NONE {
-                continue;
-            }
-            let strict = j2 != NONE && u1 < u2;
-            if strict {
-                v[j1 as usize] -= u2 - u1;
-                u[i] = u2;
-            } else if j2 != NONE && col_match[j1 as usize] != NONE {
-                // A tie: take the second column, free or not, without touching potentials.
-                j1 = j2;
-                u[i] = u2;
-            } else {
-                u[i] = u1;
-            }
-            let k = col_match[j1 as usize];
-            row_match[i] = j1;
-            col_match[j1 as usize] = i as u32;
-            if k != NONE {
-                row_match[k as usize] = NONE;
-                if strict && budget > 0 {
-                    budget -= 1;
-                    idx -= 1;
-                    list[idx] = k;
-                } else {
-                    next.push(k);
-                }
-            }
-        }
-        list = next;
-    }
-}
-
-/// Successive shortest paths from all free rows at once (the exact min-cost-flow order).
-fn all_free_rows(costs: &SparseCosts) -> Assignment {
-    let (n, m) = (costs.n_rows, costs.n_cols);
-    let c_min = costs.cost.iter().copied().min().unwrap_or(0);
-    let mut free_u = 0i64;
-    let mut u = vec![0i64; n];
-    let mut v = vec![c_min; m];
-    let mut row_match = vec![NONE; n];
-    let mut col_match = vec![NONE; m];
-    let mut ws = Workspace::new(m);
-    let mut free_rows: Vec<usize> = (0..n).filter(|&i| !costs.range(i).is_empty()).collect();
-    loop {
-        for &r in &free_rows {
-            ws.relax(costs, r, 0, free_u, &v, &col_match);
-        }
-        let Some((sink, big_d)) = ws.run(costs, &u, &v, &col_match) else {
-            break;
-        };
-        free_u += big_d;
-        ws.update_potentials(big_d, &mut u, &mut v, &col_match);
-        // Free rows were the sources at distance 0: all of them move to the new common potential.
-        for &r in &free_rows {
-            u[r] = free_u;
-        }
-        augment(&ws.pred, &mut row_match, &mut col_match, sink);
-        ws.reset();
-        free_rows.retain(|&r| row_match[r] == NONE);
-    }
-    for (i, ui) in u.iter_mut().enumerate() {
-        if row_match[i] == NONE {
-            *ui = free_u;
-        }
-    }
-    let cost = total(costs, &row_match);
-    Assignment::from_raw(&row_match, m, cost, u, v)
-}
-
 /// Solves a dense (complete) rectangular assignment problem: `min(n_rows, n_cols)` pairs of minimum total
 /// cost. `costs` is row-major.
 ///
-/// Complexity: O(min² · max) with the shortest-augmenting-path Hungarian method on arrays (no heap), the
-/// layout that suits complete matrices.
+/// Complexity: O(min² · max). Square matrices use Jonker–Volgenant (column reduction, augmenting row
+/// reduction, then shortest augmenting paths on arrays); rectangular ones the shortest-augmenting-path
+/// Hungarian method on arrays. No heap: the layout that suits complete matrices.
 ///
 /// # Errors
 /// [`SolverError::Dimension`] when `costs.len() != n_rows * n_cols`; [`SolverError::CostOutOfRange`] for a
@@ -556,7 +279,9 @@ fn all_free_rows(costs: &SparseCosts) -> Assignment {
 /// ```
 pub fn solve_dense(n_rows: usize, n_cols: usize, costs: &[i64]) -> Result<Assignment> {
     check_dense(n_rows, n_cols, costs)?;
-    let result = if n_rows > n_cols {
+    let result = if n_rows == n_cols {
+        dense_jv(n_rows, costs)
+    } else if n_rows > n_cols {
         let mut t = vec![0i64; costs.len()];
         for i in 0..n_rows {
             for j in 0..n_cols {
@@ -573,78 +298,6 @@ pub fn solve_dense(n_rows: usize, n_cols: usize, costs: &[i64]) -> Result<Assign
         debug_assert_eq!(verify_certificate(&sparse, &result), Ok(()));
     }
     Ok(result)
-}
-
-/// Hungarian method with Dijkstra on dense arrays, rows ≤ columns (every row gets matched).
-fn dense_hungarian(n: usize, m: usize, a: &[i64]) -> Assignment {
-    // Index 0 of the column arrays is a virtual column holding the row being inserted.
-    let mut u = vec![0i64; n];
-    let mut v = vec![0i64; m + 1];
-    let mut col_row = vec![NONE; m + 1];
-    let mut way = vec![0usize; m + 1];
-    let mut minv = vec![INF; m + 1];
-    let mut used = vec![false; m + 1];
-    let mut used_list: Vec<usize> = Vec::with_capacity(m + 1);
-    for i in 0..n {
-        col_row[0] = i as u32;
-        let mut j0 = 0usize;
-        minv.fill(INF);
-        used.fill(false);
-        used_list.clear();
-        loop {
-            used[j0] = true;
-            used_list.push(j0);
-            let i0 = col_row[j0] as usize;
-            let row = &a[i0 * m..(i0 + 1) * m];
-            let ui0 = u[i0];
-            let mut delta = INF;
-            let mut j1 = 0usize;
-            for j in 1..=m {
-                if used[j] {
-                    continue;
-                }
-                let cur = row[j - 1] - ui0 - v[j];
-                if cur < minv[j] {
-                    minv[j] = cur;
-                    way[j] = j0;
-                }
-                // Ties go to a free column: it ends the search (Crouse's rule, keeps tie-heavy inputs fast).
-                if minv[j] < delta || (minv[j] == delta && col_row[j] == NONE && col_row[j1] != NONE) {
-                    delta = minv[j];
-                    j1 = j;
-                }
-            }
-            for &j in &used_list {
-                u[col_row[j] as usize] += delta;
-                v[j] -= delta;
-            }
-            for j in 1..=m {
-                if !used[j] {
-                    minv[j] -= delta;
-                }
-            }
-            j0 = j1;
-            if col_row[j0] == NONE {
-                break;
-            }
-        }
-        loop {
-            let j1 = way[j0];
-            col_row[j0] = col_row[j1];
-            j0 = j1;
-            if j0 == 0 {
-                break;
-            }
-        }
-    }
-    let mut row_match = vec![NONE; n];
-    for j in 1..=m {
-        if col_row[j] != NONE {
-            row_match[col_row[j] as usize] = (j - 1) as u32;
-        }
-    }
-    let total_cost = row_match.iter().enumerate().map(|(i, &j)| a[i * m + j as usize]).sum();
-    Assignment::from_raw(&row_match, m, total_cost, u, v[1..].to_vec())
 }
 
 /// Checks that `a` is a lexicographically optimal assignment for `costs` (maximum cardinality, then

@@ -84,6 +84,27 @@ proptest! {
         prop_assert_eq!(verify_certificate(&sparse, &a), Ok(()));
     }
 
+    /// Larger sparse instances, square and rectangular, with narrow or wide cost ranges: the certificate
+    /// proves the result lexicographically optimal.
+    #[test]
+    fn sparse_larger_certificates(r in 1usize..=150, c in 1usize..=150, deg in 1usize..=8, wide in any::<bool>(),
+                                  seed in any::<u64>()) {
+        let mut state = seed | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let range = if wide { 1u64 << 40 } else { 10 };
+        let triples: Vec<_> = (0..r * deg)
+            .map(|_| ((next() % r as u64) as usize, (next() % c as u64) as usize, (next() % range) as i64 - 3))
+            .collect();
+        let sparse = SparseCosts::from_triples(r, c, &triples).unwrap();
+        let a = solve_sparse(&sparse);
+        prop_assert_eq!(verify_certificate(&sparse, &a), Ok(()));
+    }
+
     /// Rectangular dense (both orientations) against the sparse solver and brute force.
     #[test]
     fn dense_rectangular((r, c) in (1usize..=6, 1usize..=6), seed in proptest::collection::vec(0i64..50, 36)) {

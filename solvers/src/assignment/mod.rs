@@ -23,6 +23,7 @@ use crate::error::{Result, SolverError};
 
 mod dense;
 mod jv;
+mod radix;
 mod sparse;
 
 use dense::{dense_hungarian, dense_jv};

@@ -1,10 +1,9 @@
-//! Successive shortest augmenting paths on the sparse structure (Dijkstra with a heap), in the fast
+//! Successive shortest augmenting paths on the sparse structure (Dijkstra with a radix heap), in the fast
 //! row-by-row order when it is exact and in the all-free-rows order otherwise.
 
 use super::jv::{augmenting_row_reduction, column_reduction};
+use super::radix::RadixHeap;
 use super::{Assignment, SparseCosts, INF, NONE};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 pub(super) fn solve_oriented(costs: &SparseCosts) -> Assignment {
     row_by_row(costs).unwrap_or_else(|| all_free_rows(costs))
@@ -17,7 +16,10 @@ struct Workspace {
     done: Vec<bool>,
     touched: Vec<u32>,
     finalized: Vec<u32>,
-    heap: BinaryHeap<Reverse<(i64, bool, u32)>>,
+    /// Keyed by `2·distance + [column matched]`: among equal distances a free column pops first.
+    heap: RadixHeap,
+    /// A free column reached at the current minimum distance: it ends the search at once.
+    sink: Option<(usize, i64)>,
 }
 
 impl Workspace {
@@ -28,7 +30,8 @@ impl Workspace {
             done: vec![false; n_cols],
             touched: Vec::new(),
             finalized: Vec::new(),
-            heap: BinaryHeap::new(),
+            heap: RadixHeap::new(),
+            sink: None,
         }
     }
 
@@ -56,6 +59,7 @@ impl Workspace {
         self.touched.clear();
         self.finalized.clear();
         self.heap.clear();
+        self.sink = None;
     }
 
     #[inline]
@@ -72,16 +76,28 @@ impl Workspace {
                 }
                 self.dist[j] = nd;
                 self.pred[j] = r as u32;
-                // Among equal distances a free column pops first: it ends the search.
-                self.heap.push(Reverse((nd, col_match[j] != NONE, j as u32)));
+                let matched = col_match[j] != NONE;
+                if !matched && nd == dr {
+                    // Nothing is closer than the row being relaxed: a shortest path ends here (and its key
+                    // would lie below the last one popped).
+                    self.sink.get_or_insert((j, nd));
+                } else {
+                    self.heap.push(2 * nd as u64 + u64::from(matched), j as u32);
+                }
             }
         }
     }
 
     /// Pops until a free column is finalized; returns it and its distance.
     fn run(&mut self, costs: &SparseCosts, u: &[i64], v: &[i64], col_match: &[u32]) -> Option<(usize, i64)> {
-        while let Some(Reverse((d, _, j))) = self.heap.pop() {
-            let j = j as usize;
+        loop {
+            if let Some((j, d)) = self.sink.take() {
+                self.done[j] = true;
+                self.finalized.push(j as u32);
+                return Some((j, d));
+            }
+            let (key, j) = self.heap.pop()?;
+            let (d, j) = ((key / 2) as i64, j as usize);
             if self.done[j] || d > self.dist[j] {
                 continue;
             }
@@ -93,7 +109,6 @@ impl Workspace {
             }
             self.relax(costs, k as usize, d, u[k as usize], v, col_match);
         }
-        None
     }
 }
 

@@ -9,11 +9,12 @@ pub(super) fn solve_oriented(costs: &SparseCosts) -> Assignment {
     row_by_row(costs).unwrap_or_else(|| all_free_rows(costs))
 }
 
-/// Dijkstra workspace shared by both orders.
+/// Dijkstra workspace shared by both orders. No "finalised" flags: reduced costs are non-negative, so a
+/// finalised column's distance is never improved again, and every heap entry carries a distinct distance
+/// of its column (pushed only on strict improvement), so only stale entries (`d > dist`) are skipped.
 struct Workspace {
     dist: Vec<i64>,
     pred: Vec<u32>,
-    done: Vec<bool>,
     touched: Vec<u32>,
     finalized: Vec<u32>,
     /// Keyed by `2·distance + [column matched]`: among equal distances a free column pops first.
@@ -27,7 +28,6 @@ impl Workspace {
         Self {
             dist: vec![INF; n_cols],
             pred: vec![NONE; n_cols],
-            done: vec![false; n_cols],
             touched: Vec::new(),
             finalized: Vec::new(),
             heap: RadixHeap::new(),
@@ -53,7 +53,6 @@ impl Workspace {
     fn reset(&mut self) {
         for &j in &self.touched {
             self.dist[j as usize] = INF;
-            self.done[j as usize] = false;
             self.pred[j as usize] = NONE;
         }
         self.touched.clear();
@@ -64,18 +63,19 @@ impl Workspace {
 
     #[inline]
     fn relax(&mut self, costs: &SparseCosts, r: usize, dr: i64, ur: i64, v: &[i64], col_match: &[u32]) {
-        for k in costs.range(r) {
-            let j = costs.col[k] as usize;
-            if self.done[j] {
-                continue;
-            }
-            let nd = dr + costs.cost[k] - ur - v[j];
-            if nd < self.dist[j] {
-                if self.dist[j] == INF {
+        // Equal-length views: one index check per column serves all four arrays.
+        let m = self.dist.len();
+        let (dist, pred, v, col_match) = (&mut self.dist[..m], &mut self.pred[..m], &v[..m], &col_match[..m]);
+        let range = costs.range(r);
+        for (&j, &c) in costs.col[range.clone()].iter().zip(&costs.cost[range]) {
+            let j = j as usize;
+            let nd = dr + c - ur - v[j];
+            if nd < dist[j] {
+                if dist[j] == INF {
                     self.touched.push(j as u32);
                 }
-                self.dist[j] = nd;
-                self.pred[j] = r as u32;
+                dist[j] = nd;
+                pred[j] = r as u32;
                 let matched = col_match[j] != NONE;
                 if !matched && nd == dr {
                     // Nothing is closer than the row being relaxed: a shortest path ends here (and its key
@@ -92,16 +92,14 @@ impl Workspace {
     fn run(&mut self, costs: &SparseCosts, u: &[i64], v: &[i64], col_match: &[u32]) -> Option<(usize, i64)> {
         loop {
             if let Some((j, d)) = self.sink.take() {
-                self.done[j] = true;
                 self.finalized.push(j as u32);
                 return Some((j, d));
             }
             let (key, j) = self.heap.pop()?;
             let (d, j) = ((key / 2) as i64, j as usize);
-            if self.done[j] || d > self.dist[j] {
+            if d > self.dist[j] {
                 continue;
             }
-            self.done[j] = true;
             self.finalized.push(j as u32);
             let k = col_match[j];
             if k == NONE {

@@ -1,6 +1,8 @@
 //! Assignment: brute force on small rectangular sparse instances (proptest), `pathfinding::kuhn_munkres` on
 //! square dense ones, hand-made cases, and the certificate checker rejecting wrong certificates.
 
+mod common;
+
 use pathfinding::kuhn_munkres::kuhn_munkres_min;
 use pathfinding::matrix::Matrix;
 use proptest::prelude::*;
@@ -68,15 +70,8 @@ proptest! {
     /// Larger square matrices with few distinct costs (many ties, long Jonker–Volgenant searches).
     #[test]
     fn dense_ties_match_kuhn_munkres(n in 1usize..=60, range in 1i64..8, seed in any::<u64>()) {
-        let mut state = seed | 1;
-        let costs: Vec<i64> = (0..n * n)
-            .map(|_| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state % range as u64) as i64
-            })
-            .collect();
+        let mut next = common::xorshift(seed);
+        let costs: Vec<i64> = (0..n * n).map(|_| (next() % range as u64) as i64).collect();
         let a = solve_dense(n, n, &costs).unwrap();
         let (expected, _) = kuhn_munkres_min(&Matrix::from_vec(n, n, costs.clone()).unwrap());
         prop_assert_eq!(a.total_cost, expected);
@@ -89,13 +84,7 @@ proptest! {
     #[test]
     fn sparse_larger_certificates(r in 1usize..=150, c in 1usize..=150, deg in 1usize..=8, wide in any::<bool>(),
                                   seed in any::<u64>()) {
-        let mut state = seed | 1;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = common::xorshift(seed);
         let range = if wide { 1u64 << 40 } else { 10 };
         let triples: Vec<_> = (0..r * deg)
             .map(|_| ((next() % r as u64) as usize, (next() % c as u64) as usize, (next() % range) as i64 - 3))

@@ -2,6 +2,8 @@
 //! hand-made blossom cases of J. van Rantwijk's `mwmatching.py` test suite (also in networkx's
 //! `test_matching.py`), named after the test they come from, each checked against brute force too.
 
+mod common;
+
 use proptest::prelude::*;
 use ridematch_solvers::matching::{
     max_cardinality, max_weight_matching, verify_certificate, Matching, Objective, WeightedGraph,
@@ -351,13 +353,7 @@ fn many_copies_of_a_nested_case() {
 fn medium_graph() -> impl Strategy<Value = (usize, Vec<(usize, usize, i64)>)> {
     (2usize..=400, 1usize..=8, prop_oneof![Just(3i64), Just(20), Just(1000)], any::<u64>()).prop_map(
         |(n, degree, wmax, seed)| {
-            let mut state = seed | 1;
-            let mut next = move || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                state
-            };
+            let mut next = common::xorshift(seed);
             let edges = (0..n * degree / 2)
                 .filter_map(|_| {
                     let (a, b) = ((next() % n as u64) as usize, (next() % n as u64) as usize);

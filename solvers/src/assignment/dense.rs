@@ -1,7 +1,7 @@
 //! Dense (complete) assignment on row-major arrays: Jonker–Volgenant (LAPJV) for square matrices, the
 //! Hungarian method with Dijkstra on arrays for rectangular ones.
 
-use super::jv::{augmenting_row_reduction, column_reduction, Dense};
+use super::jv::{augmenting_row_reduction, column_reduction, reduction_transfer, Dense};
 use super::{Assignment, INF, NONE};
 
 /// Jonker and Volgenant's algorithm for a complete square matrix: column reduction and augmenting row
@@ -16,6 +16,7 @@ pub(super) fn dense_jv(n: usize, a: &[i64]) -> Assignment {
     let mut row_match = vec![NONE; n];
     let mut col_match = vec![NONE; n];
     column_reduction(&costs, &mut v, &mut row_match, &mut col_match);
+    reduction_transfer(&costs, &mut u, &mut v, &row_match);
     augmenting_row_reduction(&costs, &mut u, &mut v, &mut row_match, &mut col_match);
     let mut d = vec![0i64; n];
     let mut pred = vec![0u32; n];

@@ -71,6 +71,24 @@ pub(super) fn column_reduction(costs: &impl CostRows, v: &mut [i64], row_match: 
     }
 }
 
+/// Jonker–Volgenant reduction transfer (after [`column_reduction`]): a row matched there has its matched
+/// edge tight at reduced cost 0; lowering that column's `v` by the row's second-smallest reduced cost keeps
+/// the edge the row's cheapest (now tied) and every reduced cost non-negative, and makes the column cheaper
+/// for [`augmenting_row_reduction`] to take over from other rows. The row's potential `u_i` becomes that
+/// reduced cost, so the matched edge stays tight.
+pub(super) fn reduction_transfer(costs: &impl CostRows, u: &mut [i64], v: &mut [i64], row_match: &[u32]) {
+    for (i, &j1) in row_match.iter().enumerate() {
+        if j1 == NONE {
+            continue;
+        }
+        let second = costs.row(i).filter(|&(j, _)| j != j1).map(|(j, c)| c - v[j as usize]).min();
+        if let Some(mu) = second {
+            v[j1 as usize] -= mu;
+            u[i] = mu;
+        }
+    }
+}
+
 /// Jonker–Volgenant augmenting row reduction (square instances, after [`column_reduction`]): a free row takes
 /// its cheapest column `j1` at reduced cost `u1`, lowering `v_j1` by the gap to its second cheapest `u2` so
 /// that the edge is tight and every reduced cost stays non-negative; the row it displaces is processed next.

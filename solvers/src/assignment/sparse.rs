@@ -1,7 +1,7 @@
 //! Successive shortest augmenting paths on the sparse structure (Dijkstra with a radix heap), in the fast
 //! row-by-row order when it is exact and in the all-free-rows order otherwise.
 
-use super::jv::{augmenting_row_reduction, column_reduction};
+use super::jv::{augmenting_row_reduction, column_reduction, reduction_transfer};
 use super::radix::RadixHeap;
 use super::{Assignment, SparseCosts, INF, NONE};
 
@@ -150,6 +150,7 @@ fn row_by_row(costs: &SparseCosts) -> Option<Assignment> {
     };
     if n == m && (0..n).all(|i| !costs.range(i).is_empty()) && no_isolated_col() {
         column_reduction(costs, &mut v, &mut row_match, &mut col_match);
+        reduction_transfer(costs, &mut u, &mut v, &row_match);
         augmenting_row_reduction(costs, &mut u, &mut v, &mut row_match, &mut col_match);
     }
     for i in 0..n {

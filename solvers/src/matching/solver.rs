@@ -536,20 +536,20 @@ impl<'g> Solver<'g> {
         }
     }
 
-    /// Expands an unlabelled blossom with dual 0, and recursively its sub-blossoms with dual 0.
+    /// Expands an unlabelled blossom with dual 0, and recursively its sub-blossoms with dual 0. Only the
+    /// pieces that remain get their vertices' top-level pointer set, so each vertex is visited once.
     fn expand_free(&mut self, b: usize) {
         let childs = std::mem::take(&mut self.bl.childs[b]);
-        let mut scratch = std::mem::take(&mut self.scratch);
         for &c in &childs {
             self.bl.parent[c] = NIL;
             self.label[c] = FREE;
             self.labelend[c] = NIL;
-            self.bl.set_top(c, &mut scratch);
-        }
-        self.scratch = scratch;
-        for &c in &childs {
             if c >= self.n && self.z[c] == 0 {
                 self.expand_free(c);
+            } else {
+                let mut scratch = std::mem::take(&mut self.scratch);
+                self.bl.set_top(c, &mut scratch);
+                self.scratch = scratch;
             }
         }
         self.bl.release(b);

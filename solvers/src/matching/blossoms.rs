@@ -17,8 +17,15 @@ pub(super) struct Blossoms {
     pub endps: Vec<Vec<usize>>,
     /// Base vertex; `NIL` for an unused blossom id.
     pub base: Vec<usize>,
-    /// Top-level blossom of each vertex.
-    pub top: Vec<usize>,
+    /// Number of vertices of each blossom.
+    size: Vec<usize>,
+    /// Each vertex's group; each top-level blossom owns one group (`owner`, `group_of`). A new blossom
+    /// takes over its largest child's group and only the other children's vertices move, so a vertex
+    /// moves only into a group at least twice as large as its old one.
+    group: Vec<usize>,
+    owner: Vec<usize>,
+    group_of: Vec<usize>,
+    unused_groups: Vec<usize>,
     unused: Vec<usize>,
 }
 
@@ -30,7 +37,11 @@ impl Blossoms {
             childs: vec![Vec::new(); 2 * n],
             endps: vec![Vec::new(); 2 * n],
             base: (0..n).chain(std::iter::repeat_n(NIL, n)).collect(),
-            top: (0..n).collect(),
+            size: vec![1; 2 * n],
+            group: (0..n).collect(),
+            owner: (0..n).chain(std::iter::repeat_n(NIL, n)).collect(),
+            group_of: (0..n).chain(std::iter::repeat_n(NIL, n)).collect(),
+            unused_groups: (n..2 * n).rev().collect(),
             unused: (n..2 * n).rev().collect(),
         }
     }
@@ -65,13 +76,56 @@ impl Blossoms {
         }
     }
 
-    /// Makes `b` the top-level blossom of all its vertices.
-    pub fn set_top(&mut self, b: usize, scratch: &mut Vec<usize>) {
+    /// Top-level blossom of vertex `v`.
+    pub fn top(&self, v: usize) -> usize {
+        self.owner[self.group[v]]
+    }
+
+    /// Moves the vertices of `c` into group `g`.
+    fn move_to_group(&mut self, c: usize, g: usize, scratch: &mut Vec<usize>) {
         scratch.clear();
-        self.leaves(b, scratch);
+        self.leaves(c, scratch);
         for &x in scratch.iter() {
-            self.top[x] = b;
+            self.group[x] = g;
         }
+    }
+
+    /// Makes the new blossom `b` (children set) the top-level blossom of its vertices.
+    pub fn merge(&mut self, b: usize, scratch: &mut Vec<usize>) {
+        let childs = std::mem::take(&mut self.childs[b]);
+        let largest = *childs.iter().max_by_key(|&&c| self.size[c]).expect("a blossom has children");
+        let g = self.group_of[largest];
+        for &c in &childs {
+            if c != largest {
+                self.unused_groups.push(self.group_of[c]);
+                self.move_to_group(c, g, scratch);
+            }
+        }
+        self.size[b] = childs.iter().map(|&c| self.size[c]).sum();
+        self.owner[g] = b;
+        self.group_of[b] = g;
+        self.childs[b] = childs;
+    }
+
+    /// Makes the children of top-level blossom `b` top-level (the caller then expands or releases `b`).
+    pub fn split(&mut self, b: usize, scratch: &mut Vec<usize>) {
+        let childs = std::mem::take(&mut self.childs[b]);
+        let largest = *childs.iter().max_by_key(|&&c| self.size[c]).expect("a blossom has children");
+        let g = self.group_of[b];
+        for &c in &childs {
+            self.parent[c] = NIL;
+            let gc = if c == largest {
+                g
+            } else {
+                let fresh = self.unused_groups.pop().expect("at most n top-level blossoms");
+                self.move_to_group(c, fresh, scratch);
+                fresh
+            };
+            self.owner[gc] = c;
+            self.group_of[c] = gc;
+        }
+        self.group_of[b] = NIL;
+        self.childs[b] = childs;
     }
 
     /// Swaps matched and unmatched edges on the even path from the base of `b` to vertex `v` inside it, so

@@ -149,7 +149,7 @@ impl<'g> Solver<'g> {
     }
 
     fn top(&self, v: usize) -> usize {
-        self.bl.top[v]
+        self.bl.top(v)
     }
 
     fn y_actual(&self, v: usize) -> i64 {
@@ -399,18 +399,18 @@ impl<'g> Solver<'g> {
             if c >= self.n {
                 self.z[c] = self.z_actual(c);
             }
-            leaves.clear();
-            self.bl.leaves(c, &mut leaves);
-            for &x in &leaves {
-                if lab == T {
+            if lab == T {
+                leaves.clear();
+                self.bl.leaves(c, &mut leaves);
+                for &x in &leaves {
                     self.y[x] += 2 * self.t;
                     to_scan.push(x);
                 }
-                self.bl.top[x] = b;
             }
         }
         self.bl.childs[b] = path;
         self.bl.endps[b] = endps;
+        self.bl.merge(b, &mut leaves);
         for x in to_scan {
             self.new_s_vertex(x);
         }
@@ -420,16 +420,15 @@ impl<'g> Solver<'g> {
     /// enters to the base keep alternating T and S labels, the others become unlabelled.
     fn expand_t(&mut self, b: usize) {
         let root = self.tree[self.bl.base[b]];
+        let mut leaves = Vec::new();
+        self.bl.split(b, &mut leaves);
         let childs = std::mem::take(&mut self.bl.childs[b]);
         let endps = std::mem::take(&mut self.bl.endps[b]);
-        let mut leaves = Vec::new();
         for &c in &childs {
-            self.bl.parent[c] = NIL;
             leaves.clear();
             self.bl.leaves(c, &mut leaves);
             for &x in &leaves {
                 self.y[x] += self.t;
-                self.bl.top[x] = c;
                 self.tree[x] = NIL;
             }
             self.label[c] = FREE;
@@ -536,20 +535,17 @@ impl<'g> Solver<'g> {
         }
     }
 
-    /// Expands an unlabelled blossom with dual 0, and recursively its sub-blossoms with dual 0. Only the
-    /// pieces that remain get their vertices' top-level pointer set, so each vertex is visited once.
+    /// Expands an unlabelled blossom with dual 0, and recursively its sub-blossoms with dual 0.
     fn expand_free(&mut self, b: usize) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        self.bl.split(b, &mut scratch);
+        self.scratch = scratch;
         let childs = std::mem::take(&mut self.bl.childs[b]);
         for &c in &childs {
-            self.bl.parent[c] = NIL;
             self.label[c] = FREE;
             self.labelend[c] = NIL;
             if c >= self.n && self.z[c] == 0 {
                 self.expand_free(c);
-            } else {
-                let mut scratch = std::mem::take(&mut self.scratch);
-                self.bl.set_top(c, &mut scratch);
-                self.scratch = scratch;
             }
         }
         self.bl.release(b);

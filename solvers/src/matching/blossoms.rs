@@ -90,10 +90,16 @@ impl Blossoms {
         }
     }
 
-    /// Makes the new blossom `b` (children set) the top-level blossom of its vertices.
-    pub fn merge(&mut self, b: usize, scratch: &mut Vec<usize>) {
+    /// The children of `b` (taken out; the caller puts them back) and the largest of them.
+    fn take_childs(&mut self, b: usize) -> (Vec<usize>, usize) {
         let childs = std::mem::take(&mut self.childs[b]);
         let largest = *childs.iter().max_by_key(|&&c| self.size[c]).expect("a blossom has children");
+        (childs, largest)
+    }
+
+    /// Makes the new blossom `b` (children set) the top-level blossom of its vertices.
+    pub fn merge(&mut self, b: usize, scratch: &mut Vec<usize>) {
+        let (childs, largest) = self.take_childs(b);
         let g = self.group_of[largest];
         for &c in &childs {
             if c != largest {
@@ -109,8 +115,7 @@ impl Blossoms {
 
     /// Makes the children of top-level blossom `b` top-level (the caller then expands or releases `b`).
     pub fn split(&mut self, b: usize, scratch: &mut Vec<usize>) {
-        let childs = std::mem::take(&mut self.childs[b]);
-        let largest = *childs.iter().max_by_key(|&&c| self.size[c]).expect("a blossom has children");
+        let (childs, largest) = self.take_childs(b);
         let g = self.group_of[b];
         for &c in &childs {
             self.parent[c] = NIL;

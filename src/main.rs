@@ -303,6 +303,14 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
     let runtime_s = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(&a.out).with_context(|| format!("--out: cannot create {}", a.out.display()))?;
     let mut json = serde_json::to_value(&summary)?;
+    // Every count also at the top level (`lemma1_holds`, `lp_equals_exact`, …), as SPEC §5's readers expect.
+    if let (Some(top), Some(counts)) = (json.as_object().cloned(), json["counts"].as_object().cloned()) {
+        for (k, v) in counts {
+            if !top.contains_key(&k) {
+                json[k.as_str()] = v;
+            }
+        }
+    }
     json["timing"] = serde_json::json!({ "total_s": runtime_s });
     write_json(&a.out.join("summary.json"), &json)?;
     write_atomic(&a.out.join("report.md"), tu_report::markdown(&summary, Some(runtime_s)).as_bytes())?;

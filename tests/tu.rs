@@ -29,6 +29,7 @@ fn summary_holds_the_lemma_1_facts_and_is_deterministic() {
     let c = &s["counts"];
     for key in ["instances", "lp_equals_exact", "integral_after_tiebreak", "lemma1_holds", "trip_lp_fractional"] {
         assert!(c[key].as_u64().is_some(), "counts.{key} missing: {c}");
+        assert_eq!(s[key], c[key], "{key} missing at the top level of summary.json");
     }
     assert_eq!(s["instances"], 6);
     assert_eq!(c["instances"], 6);

@@ -1,6 +1,8 @@
 //! LP/ILP and TU tools. The same tests run with every backend: `cargo test -p ridematch-solvers` (microlp)
 //! and `cargo test -p ridematch-solvers --features highs`.
 
+mod common;
+
 use proptest::prelude::*;
 use ridematch_solvers::assignment::{solve_sparse, SparseCosts};
 use ridematch_solvers::lp::{
@@ -47,7 +49,11 @@ proptest! {
         let lp = solve_lp_clarabel(&m.model, None).unwrap();
         prop_assert_eq!(lp.status, LpStatus::Optimal);
         prop_assert!(close(lp.objective, a.total_cost as f64, 1e-5));
-        for (k, cost) in m.model.objective.iter_mut().enumerate() { *cost += 1e-3 * ((k * 7919) % 101) as f64 / 101.0; }
+        // Distinct pseudo-random perturbations in [0, 1e-3): two assignments tie again only if two subset
+        // sums of 53-bit random numbers coincide (a periodic ramp left ties, and clarabel then returns
+        // the centre of the optimal face).
+        let mut next = common::xorshift(0x9e37_79b9_7f4a_7c15);
+        for cost in m.model.objective.iter_mut() { *cost += 1e-3 * (next() >> 11) as f64 / (1u64 << 53) as f64; }
         let lp = solve_lp_clarabel(&m.model, None).unwrap();
         prop_assert_eq!(lp.status, LpStatus::Optimal);
         prop_assert!(integrality(&lp.x, 1e-4).integral, "fractional: {:?}", lp.x);

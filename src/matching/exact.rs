@@ -279,7 +279,7 @@ impl Matcher for Exact {
                 "served_optimum": (served_bound != usize::MAX).then_some(served_bound),
                 "objective": "lexicographic: most pool requests served, then least total drive time",
                 "backend": ilp_backend(),
-                "mip_gap": 0.0,
+                "mip_gap_requested": 0.0,
                 "committed_reassignable": reassignable,
             }),
         );

@@ -98,7 +98,7 @@ pub(crate) fn run(inst: &Instance, config: &ExactConfig) -> Result<MatchOutcome,
             "served_optimum": sol.served_optimum,
             "objective": "lexicographic: most pool requests served, then least total drive time",
             "backend": ilp_backend(),
-            "mip_gap": 0.0,
+            "mip_gap_requested": 0.0,
         }),
     );
     Ok(MatchOutcome {

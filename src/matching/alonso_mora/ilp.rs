@@ -89,7 +89,7 @@ impl Selection {
             "parts_at_start": self.at_start,
             "proven_optimal": self.proven_optimal,
             "backend": ilp_backend(),
-            "mip_gap": 0.0,
+            "mip_gap_requested": 0.0,
         })
     }
 }

@@ -215,26 +215,7 @@ pub fn ilp_backend() -> &'static str {
 /// [`SolverError::InvalidModel`] for non-finite data or bad indices; [`SolverError::Backend`] when the
 /// backend fails to run. Infeasible, unbounded and time-limited runs are statuses, not errors.
 pub fn solve_ilp(model: &LinearModel, options: &IlpOptions) -> Result<IlpResult> {
-    solve_ilp_from(model, options, None)
-}
-
-/// [`solve_ilp`] with a starting solution `start` (one value per variable), such as a greedy
-/// incumbent. HiGHS takes it as a MIP start; microlp has no MIP start and ignores it, so callers that
-/// need "never worse than the start" compare the result with it themselves.
-///
-/// # Errors
-/// As [`solve_ilp`]; also [`SolverError::InvalidModel`] when `start` has the wrong length.
-pub fn solve_ilp_from(model: &LinearModel, options: &IlpOptions, start: Option<&[f64]>) -> Result<IlpResult> {
     model.validate()?;
-    if let Some(x) = start {
-        if x.len() != model.vars.len() {
-            return Err(SolverError::InvalidModel(format!(
-                "the start has {} values for {} variables",
-                x.len(),
-                model.vars.len()
-            )));
-        }
-    }
     if model.vars.is_empty() {
         // Backends disagree on empty models (HiGHS reports "ModelEmpty"): decide here.
         let feasible = model.max_violation(&[]) <= 0.0;
@@ -274,15 +255,11 @@ pub fn solve_ilp_from(model: &LinearModel, options: &IlpOptions, start: Option<&
         })
         .collect();
     let problem = pv.minimise(objective);
+    // No MIP start: through good_lp 1.15, HiGHS given a feasible start returned worse solutions marked
+    // optimal (tests/alonso_mora.rs, trip_ilp_is_optimal, saved seed), so callers keep their own start
+    // as a fallback and a bound instead.
     #[cfg(feature = "highs")]
-    let solver = {
-        use good_lp::solvers::WithInitialSolution;
-        let s = good_lp::solvers::highs::highs(problem).set_verbose(false);
-        match start {
-            Some(x) => s.with_initial_solution(vars.iter().copied().zip(x.iter().copied())),
-            None => s,
-        }
-    };
+    let solver = good_lp::solvers::highs::highs(problem).set_verbose(false);
     #[cfg(not(feature = "highs"))]
     let solver = good_lp::solvers::microlp::microlp(problem);
     let solver = constraints.into_iter().fold(solver, |s, c| s.with(c));

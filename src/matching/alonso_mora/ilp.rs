@@ -1,13 +1,14 @@
 //! Step 3 (BASELINES.md §1.5), the assignment ILP: at most one trip per vehicle, each request served
-//! once or ignored at a penalty `c_ko`, must-serve requests never ignored. Started from the greedy
-//! assignment (largest trips first, cheapest first) and never worse than it; solved with a relative MIP
-//! gap of 0 unless the time limit stops it.
+//! once or ignored at a penalty `c_ko`, must-serve requests never ignored. The greedy assignment
+//! (largest trips first, cheapest first) is the start: the result is never worse than it, and is it when
+//! the solver has no incumbent (no backend takes it as a MIP start: see `solvers::lp::solve_ilp`). Solved
+//! with a relative MIP gap of 0 unless the time limit stops it.
 //!
 //! The ILP separates into independent parts (the connected components of vehicles and requests joined
 //! by trips): each is solved alone, with one vehicle by enumeration, else by the `solvers` ILP backend.
 
 use crate::Error;
-use ridematch_solvers::lp::{ilp_backend, solve_ilp_from, IlpOptions, IlpStatus, LinearModel, Sense, VarSpec};
+use ridematch_solvers::lp::{ilp_backend, solve_ilp, IlpOptions, IlpStatus, LinearModel, Sense, VarSpec};
 use serde_json::json;
 use std::time::Instant;
 
@@ -170,7 +171,7 @@ pub fn solve_trips(p: &TripProblem, time_limit_s: Option<f64>) -> Result<Selecti
             sel.at_start += 1;
             (part_start.clone(), false)
         } else {
-            let (found, status) = solve_part(p, &part, c_ko, &part_start, remaining)?;
+            let (found, status) = solve_part(p, &part, c_ko, remaining)?;
             match (found, status) {
                 (Some(x), IlpStatus::Optimal) if value(p, &part, &x, c_ko) <= start_value => {
                     sel.ilp_optimal += 1;
@@ -296,24 +297,17 @@ fn enumerate_one(p: &TripProblem, part: &Part, c_ko: i64) -> Vec<usize> {
     }
 }
 
-/// The part's ILP, started from `start`: the chosen edges (when the backend returned a solution that
+/// The part's ILP: the chosen edges (when the backend returned a solution that
 /// rounds to a feasible selection) and the status.
 fn solve_part(
     p: &TripProblem,
     part: &Part,
     c_ko: i64,
-    start: &[usize],
     time_limit_s: Option<f64>,
 ) -> Result<(Option<Vec<usize>>, IlpStatus), Error> {
     let mut m = LinearModel::default();
-    let mut x0 = Vec::new();
     for &e in &part.edges {
         m.add_var(VarSpec::binary(), p.edges[e].cost as f64);
-        x0.push(if start.binary_search(&e).is_ok() { 1.0 } else { 0.0 });
-    }
-    let mut served_at_start = vec![false; p.must.len()];
-    for &e in start {
-        p.edges[e].requests.iter().for_each(|&r| served_at_start[r] = true);
     }
     let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); p.must.len()];
     let mut per_vehicle: Vec<Vec<(usize, f64)>> = vec![Vec::new(); p.vehicles];
@@ -330,14 +324,13 @@ fn solve_part(
         let mut row = std::mem::take(&mut rows[r]);
         if !p.must[r] {
             let chi = m.add_var(VarSpec::binary(), c_ko as f64);
-            x0.push(if served_at_start[r] { 0.0 } else { 1.0 });
             row.push((chi, 1.0));
         }
         m.add_row(row, Sense::Eq, 1.0);
     }
     let opts = IlpOptions { time_limit_seconds: time_limit_s, exact: true, mip_gap: None };
-    let res = solve_ilp_from(&m, &opts, Some(&x0))
-        .map_err(|e| Error::invalid("--algo alonso-mora", format!("the trip ILP failed: {e}")))?;
+    let res =
+        solve_ilp(&m, &opts).map_err(|e| Error::invalid("--algo alonso-mora", format!("the trip ILP failed: {e}")))?;
     if res.values.is_empty() {
         return Ok((None, res.status));
     }

@@ -106,12 +106,11 @@ const CASE: CaseSpec = CaseSpec { onboard: 1, assigned: 1, new: 2, tour: 1, slac
 
 /// The three-way check where the triangle inequality fails (the grid with a zone shortcut of
 /// `common::zone_oracle`): B's window tightening, extra arc pruning and precedence times switch off,
-/// which leaves microlp seconds per instance, so this runs on demand:
-/// `cargo test --test exact_arc -- --ignored`.
+/// which leaves microlp seconds per instance: 4 instances by default, 20 with `RIDEMATCH_SLOW_TESTS=1`.
 #[test]
-#[ignore = "slow without the triangle inequality (about 3 s per instance with microlp)"]
 fn three_way_without_triangle_inequality() {
-    for seed in 0..20 {
+    let n = if std::env::var_os("RIDEMATCH_SLOW_TESTS").is_some() { 20 } else { 4 };
+    for seed in 0..n {
         three_way(&build_case(seed, &CASE, &zone_oracle()).inst, &format!("zone seed {seed}"));
     }
 }

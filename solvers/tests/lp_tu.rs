@@ -52,11 +52,17 @@ proptest! {
         // Distinct pseudo-random perturbations in [0, 1e-3): two assignments tie again only if two subset
         // sums of 53-bit random numbers coincide (a periodic ramp left ties, and clarabel then returns
         // the centre of the optimal face).
+        let base = m.model.objective.clone();
         let mut next = common::xorshift(0x9e37_79b9_7f4a_7c15);
         for cost in m.model.objective.iter_mut() { *cost += 1e-3 * (next() >> 11) as f64 / (1u64 << 53) as f64; }
         let lp = solve_lp_clarabel(&m.model, None).unwrap();
         prop_assert_eq!(lp.status, LpStatus::Optimal);
-        prop_assert!(integrality(&lp.x, 1e-4).integral, "fractional: {:?}", lp.x);
+        // Integral up to the interior-point method's accuracy (a near-tie left by the perturbation slows
+        // its convergence to about 1e-4; the centre of a tied face would sit at 1/2), and the rounded
+        // point is an optimal assignment: the perturbation sums to less than 1, so it breaks only ties.
+        prop_assert!(integrality(&lp.x, 1e-2).integral, "fractional: {:?}", lp.x);
+        let rounded: f64 = base.iter().zip(&lp.x).map(|(&c, &x)| c * x.round()).sum();
+        prop_assert!(close(rounded, a.total_cost as f64, 1e-9), "rounded cost {rounded} vs {}", a.total_cost);
     }
 
     /// Lemma 1 as a property: every assignment constraint matrix has the structure and is TU.

@@ -104,6 +104,16 @@ pub fn enumerate_columns(inst: &Instance, max_columns: usize) -> Result<Vec<Colu
     enumerate_columns_with(inst, max_columns, false)
 }
 
+/// The requests a column may pick up, in id order: the pool, and with `reassignable` also every
+/// assigned request.
+pub fn open_requests(inst: &Instance, reassignable: bool) -> Vec<RequestId> {
+    if reassignable {
+        inst.unpicked()
+    } else {
+        inst.pool().to_vec()
+    }
+}
+
 /// [`enumerate_columns`]; with `reassignable`, a vehicle's fixed part is only its onboard passengers and
 /// every assigned request is a candidate for every vehicle.
 ///
@@ -113,11 +123,7 @@ pub fn enumerate_columns_with(inst: &Instance, max_columns: usize, reassignable:
     let tt = inst.oracle();
     let closure = tt.triangle_inequality();
     let mut columns = Vec::new();
-    let mut open: Vec<RequestId> = inst.pool().to_vec();
-    if reassignable {
-        inst.vehicles().iter().for_each(|v| open.extend(&v.assigned));
-        open.sort_unstable();
-    }
+    let open = open_requests(inst, reassignable);
     let in_pool = |r: RequestId| inst.holder(r).is_none();
     for veh in inst.vehicles() {
         let own: Vec<RequestId> = if reassignable { Vec::new() } else { veh.assigned.clone() };
@@ -208,10 +214,7 @@ impl Matcher for Exact {
         let columns = phases.cost(|| enumerate_columns_with(inst, self.config.max_columns, reassignable))?;
         // Rows: every pool request (at most once) and, with reassignment, every assigned request
         // (exactly once).
-        let mut open: Vec<RequestId> = inst.pool().to_vec();
-        if reassignable {
-            inst.vehicles().iter().for_each(|v| open.extend(&v.assigned));
-        }
+        let open = open_requests(inst, reassignable);
         let row_of: BTreeMap<RequestId, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
         let opts = IlpOptions { time_limit_seconds: self.config.time_limit_s, exact: true, mip_gap: None };
         let ilp_err = |e: ridematch_solvers::SolverError| Error::invalid("--algo exact", e.to_string());
@@ -235,8 +238,8 @@ impl Matcher for Exact {
             for row in per_vehicle {
                 m.add_row(row, Sense::Eq, 1.0);
             }
-            for (k, row) in per_request.into_iter().enumerate() {
-                if k >= inst.pool().len() {
+            for (&r, row) in open.iter().zip(per_request) {
+                if inst.holder(r).is_some() {
                     m.add_row(row, Sense::Eq, 1.0);
                 } else if !row.is_empty() {
                     m.add_row(row, Sense::Le, 1.0);

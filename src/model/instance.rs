@@ -289,6 +289,15 @@ impl Instance {
         &self.pool
     }
 
+    /// The pool and every assigned, not yet picked-up request, in id order: the requests a matcher
+    /// may (re)assign when assigned requests are reassignable (Alonso-Mora's must-serve rule).
+    pub fn unpicked(&self) -> Vec<RequestId> {
+        let mut open = self.pool.clone();
+        self.file.vehicles.iter().for_each(|v| open.extend(&v.assigned));
+        open.sort_unstable();
+        open
+    }
+
     /// The node of a stop: the origin for a pickup, the destination for a drop-off.
     #[inline]
     pub fn stop_node(&self, stop: super::request::Stop) -> super::ids::NodeId {

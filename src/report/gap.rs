@@ -3,7 +3,7 @@
 //! and the figures (SVG and PNG).
 
 use super::figures::{self, LineChart};
-use super::table::{num, pct, Table};
+use super::table::{cell, num, pct, Table};
 use crate::io::{write_atomic, write_json};
 use crate::study::gap::GapStudy;
 use crate::Error;
@@ -74,7 +74,6 @@ fn instances(study: &GapStudy) -> Table {
     ]);
     for r in &study.records {
         for o in &r.outcomes {
-            let opt = |x: Option<f64>| x.map_or_else(String::new, |v| format!("{v:.6}"));
             t.push(vec![
                 r.family.clone(),
                 r.seed.to_string(),
@@ -89,9 +88,9 @@ fn instances(study: &GapStudy) -> Table {
                 o.duration_s.to_string(),
                 o.verified.to_string(),
                 format!("{:.6}", o.time_s),
-                opt(o.served_gap),
-                opt(o.drive_gap),
-                opt(o.weighted_gap),
+                cell(o.served_gap),
+                cell(o.drive_gap),
+                cell(o.weighted_gap),
                 o.optimal.map_or_else(String::new, |b| b.to_string()),
             ]);
         }
@@ -118,23 +117,22 @@ fn aggregates(study: &GapStudy) -> Table {
         "time_median_s",
     ]);
     for a in &study.aggregates {
-        let f = |x: Option<f64>| x.map_or_else(String::new, |v| format!("{v:.6}"));
         t.push(vec![
             a.family.clone(),
             a.algorithm.clone(),
             a.instances.to_string(),
-            f(a.served_gap.mean),
-            f(a.served_gap.median),
-            f(a.served_gap.p95),
+            cell(a.served_gap.mean),
+            cell(a.served_gap.median),
+            cell(a.served_gap.p95),
             a.drive_gap.n.to_string(),
-            f(a.drive_gap.mean),
-            f(a.drive_gap.median),
-            f(a.drive_gap.p95),
-            f(a.weighted_gap.mean),
-            f(a.weighted_gap.median),
-            f(a.weighted_gap.p95),
-            f(a.share_optimal),
-            f(a.time_s.median),
+            cell(a.drive_gap.mean),
+            cell(a.drive_gap.median),
+            cell(a.drive_gap.p95),
+            cell(a.weighted_gap.mean),
+            cell(a.weighted_gap.median),
+            cell(a.weighted_gap.p95),
+            cell(a.share_optimal),
+            cell(a.time_s.median),
         ]);
     }
     t

@@ -60,6 +60,11 @@ pub fn num(x: Option<f64>, digits: usize) -> String {
     x.map_or_else(|| "–".to_string(), |v| format!("{v:.digits$}"))
 }
 
+/// A number with 6 decimals for CSV, or an empty cell when absent.
+pub fn cell(x: Option<f64>) -> String {
+    x.map_or_else(String::new, |v| format!("{v:.6}"))
+}
+
 /// A share as a percentage with one decimal, or `–`.
 pub fn pct(x: Option<f64>) -> String {
     x.map_or_else(|| "–".to_string(), |v| format!("{:.1} %", 100.0 * v))

@@ -5,7 +5,7 @@
 
 use super::stats::Summary;
 use crate::generate::{generate_batch, BatchConfig, DemandModel, OdSampler, DEFAULT_HOTSPOTS};
-use crate::matching::exact::{enumerate_columns_with, Exact, ExactConfig};
+use crate::matching::exact::{enumerate_columns_with, open_requests, Exact, ExactConfig};
 use crate::matching::{by_name, solve, Settings};
 use crate::model::{Instance, Seconds, Solution, Stop};
 use crate::network::{downtown, TravelTimes};
@@ -350,10 +350,7 @@ fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConf
         Ok(c) => c,
         Err(_) => return Ok(none(format!("none: {note}more than {} columns", cfg.max_columns), cfg.max_columns)),
     };
-    let mut open: Vec<_> = inst.pool().to_vec();
-    if reassignable {
-        inst.vehicles().iter().for_each(|v| open.extend(&v.assigned));
-    }
+    let open = open_requests(inst, reassignable);
     let row: std::collections::BTreeMap<_, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
     let packing: Vec<PackingColumn> = columns
         .iter()

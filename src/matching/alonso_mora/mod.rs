@@ -177,6 +177,8 @@ pub struct Trip {
     pub plan: Vec<Stop>,
     /// The status-quo edge inserted without enumeration (its sub-trips need not exist).
     pub forced: bool,
+    /// The status-quo trip `A_v` of a vehicle with assigned requests (enumerated or forced).
+    pub status_quo: bool,
 }
 
 /// Where enumeration of a vehicle's trips was cut short.
@@ -218,11 +220,7 @@ pub struct TripGraph {
 /// valid instance).
 pub fn trip_graph(inst: &Instance, cfg: &AlonsoMoraConfig) -> Result<TripGraph, Error> {
     let start = Instant::now();
-    let mut requests: Vec<RequestId> = inst.pool().to_vec();
-    for v in inst.vehicles() {
-        requests.extend(&v.assigned);
-    }
-    requests.sort_unstable();
+    let requests = inst.unpicked();
     let must: Vec<bool> = requests.iter().map(|&r| inst.holder(r).is_some()).collect();
     let travel = Travel::new(inst, cfg.cost, cfg.max_exact_stops)?;
     let singles = rv::vehicle_edges(&travel, &requests, cfg.rv_max_vehicles_per_request);
@@ -293,8 +291,7 @@ impl Matcher for AlonsoMora {
                     vehicle: t.vehicle.index(),
                     requests: t.requests.iter().map(|r| index[r]).collect(),
                     cost: t.cost,
-                    status_quo: t.forced
-                        || (!t.requests.is_empty() && t.requests == sorted(&inst.vehicle(t.vehicle).assigned)),
+                    status_quo: t.status_quo,
                     forced: t.forced,
                 })
                 .collect(),
@@ -328,12 +325,6 @@ impl Matcher for AlonsoMora {
             rebalancing: moves,
         })
     }
-}
-
-fn sorted(rs: &[RequestId]) -> Vec<RequestId> {
-    let mut v = rs.to_vec();
-    v.sort_unstable();
-    v
 }
 
 fn details(

@@ -73,7 +73,7 @@ pub(super) fn build_rtv(
                 }
                 let sub_route = |s: &[RequestId]| below.get(s).map(|&i| trips[i].plan.as_slice());
                 if let Some((cost, plan)) = travel.trip(v, &set, sub_route) {
-                    found.push(Trip { vehicle: v, requests: set, cost, plan, forced: false });
+                    found.push(Trip { vehicle: v, requests: set, cost, plan, forced: false, status_quo: false });
                 }
                 if limits.budget.is_some_and(|b| start.elapsed() >= b) {
                     cut = Some(Cut::TimeBudget(size));
@@ -101,7 +101,8 @@ pub(super) fn build_rtv(
 }
 
 /// The status-quo edge: a vehicle with assigned requests `A_v` keeps the trip `A_v` with its current
-/// plan unless enumeration found it, so that the must-serve rows of the ILP are always satisfiable.
+/// plan unless enumeration found it, so that the must-serve rows of the ILP are always satisfiable;
+/// either way that trip is marked as the status quo (the greedy's must-serve repair starts from it).
 fn add_status_quo(travel: &Travel<'_>, v: VehicleId, levels: &[HashMap<Vec<RequestId>, usize>], trips: &mut Vec<Trip>) {
     let veh = travel.inst.vehicle(v);
     if veh.assigned.is_empty() {
@@ -109,10 +110,11 @@ fn add_status_quo(travel: &Travel<'_>, v: VehicleId, levels: &[HashMap<Vec<Reque
     }
     let mut a: Vec<RequestId> = veh.assigned.clone();
     a.sort_unstable();
-    if levels.get(a.len() - 1).is_some_and(|l| l.contains_key(&a)) {
+    if let Some(&k) = levels.get(a.len() - 1).and_then(|l| l.get(&a)) {
+        trips[k].status_quo = true;
         return;
     }
     let plan: Vec<Stop> = veh.plan.clone();
     let cost = travel.plan_cost(v, &plan).expect("a valid instance's current plans are feasible");
-    trips.push(Trip { vehicle: v, requests: a, cost, plan, forced: true });
+    trips.push(Trip { vehicle: v, requests: a, cost, plan, forced: true, status_quo: true });
 }

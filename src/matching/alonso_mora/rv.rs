@@ -24,7 +24,7 @@ pub(super) fn vehicle_edges(travel: &Travel<'_>, requests: &[RequestId], cap: Op
                 .filter(|v| v.anchor_time + tt.tt_or_inf(v.anchor, req.origin) <= req.latest_departure)
                 .filter_map(|v| {
                     let (cost, plan) = travel.trip(v.id, &[r], |_| None)?;
-                    Some(Trip { vehicle: v.id, requests: vec![r], cost, plan, forced: false })
+                    Some(Trip { vehicle: v.id, requests: vec![r], cost, plan, forced: false, status_quo: false })
                 })
                 .collect();
             edges.sort_by_key(|t| (t.cost, t.vehicle));

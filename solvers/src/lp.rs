@@ -340,6 +340,10 @@ pub struct LpResult {
     pub x: Vec<f64>,
     /// `c·x`.
     pub objective: f64,
+    /// One multiplier `y_i` per row of the model, in row order, signed so that the reduced costs
+    /// `c_j − Σ_i y_i a_ij` of a model with only non-negative variables are ≥ 0 at the optimum (`y_i ≤ 0`
+    /// for a `≤` row and `≥ 0` for a `≥` row of a minimisation). Meaningful when `status` is `Optimal`.
+    pub duals: Vec<f64>,
 }
 
 /// Solves the LP relaxation of `model` (integrality ignored) with clarabel's interior-point method.
@@ -368,12 +372,16 @@ pub fn solve_lp_clarabel(model: &LinearModel, time_limit_seconds: Option<f64>) -
         }
         b.push(rhs);
     };
-    for r in model.rows.iter().filter(|r| r.sense == Sense::Eq) {
+    // Where each model row went (its position among clarabel's rows) and its sign there.
+    let mut placed = vec![(0usize, 1.0f64); model.rows.len()];
+    for (i, r) in model.rows.iter().enumerate().filter(|(_, r)| r.sense == Sense::Eq) {
+        placed[i] = (b.len(), 1.0);
         push_row(&mut r.coeffs.iter().copied(), r.rhs, &mut b);
     }
     let n_eq = b.len();
-    for r in model.rows.iter().filter(|r| r.sense != Sense::Eq) {
+    for (i, r) in model.rows.iter().enumerate().filter(|(_, r)| r.sense != Sense::Eq) {
         let sign = if r.sense == Sense::Le { 1.0 } else { -1.0 };
+        placed[i] = (b.len(), sign);
         push_row(&mut r.coeffs.iter().map(|&(j, a)| (j, sign * a)), sign * r.rhs, &mut b);
     }
     for (j, s) in model.vars.iter().enumerate() {
@@ -412,7 +420,9 @@ pub fn solve_lp_clarabel(model: &LinearModel, time_limit_seconds: Option<f64>) -
     };
     let x = solver.solution.x.clone();
     let objective = model.objective_value(&x);
-    Ok(LpResult { status, x, objective })
+    // clarabel's Lagrangian is c·x + z·(A x − b) over its rows `A x + s = b`: y = −sign · z.
+    let duals = placed.iter().map(|&(k, sign)| -sign * solver.solution.z[k]).collect();
+    Ok(LpResult { status, x, objective, duals })
 }
 
 /// Variables of an [`assignment_model`]: variable `k` is the `k`-th allowed pair in row order.
@@ -546,5 +556,36 @@ mod tests {
         let x = half.add_var(VarSpec::non_negative(), 1.0);
         half.add_row(vec![(x, 0.5)], Sense::Le, 1.0);
         assert!(half.integer_matrix(1).is_none());
+    }
+
+    /// A small LP with all three row senses: its duals have the documented signs and values, price
+    /// every variable non-negatively, and close the duality gap (`Σ y_i b_i` equals the optimum).
+    #[test]
+    fn clarabel_duals_certify_the_optimum() {
+        // min 2a + 3b + c/2  s.t.  a + b = 2,  a ≤ 1.5,  b + c ≥ 1;  a, b, c ≥ 0.  The unique optimum
+        // a = 1.5, b = c = 0.5 (4.75) has duals 2.5, −0.5, 0.5.
+        let mut m = LinearModel::default();
+        let (a, b, c) = (
+            m.add_var(VarSpec::non_negative(), 2.0),
+            m.add_var(VarSpec::non_negative(), 3.0),
+            m.add_var(VarSpec::non_negative(), 0.5),
+        );
+        m.add_row(vec![(a, 1.0), (b, 1.0)], Sense::Eq, 2.0);
+        m.add_row(vec![(a, 1.0)], Sense::Le, 1.5);
+        m.add_row(vec![(b, 1.0), (c, 1.0)], Sense::Ge, 1.0);
+        let lp = solve_lp_clarabel(&m, None).unwrap();
+        assert_eq!(lp.status, LpStatus::Optimal);
+        assert!((lp.objective - 4.75).abs() < 1e-6, "{}", lp.objective);
+        let y = &lp.duals;
+        for (got, want) in y.iter().zip([2.5, -0.5, 0.5]) {
+            assert!((got - want).abs() < 1e-6, "{y:?}");
+        }
+        let bound: f64 = m.rows.iter().zip(y).map(|(r, yi)| r.rhs * yi).sum();
+        assert!((bound - 4.75).abs() < 1e-5, "dual bound {bound}");
+        for j in 0..3 {
+            let column = |r: &Row| r.coeffs.iter().filter(|t| t.0 == j).map(|t| t.1).sum::<f64>();
+            let rc = m.objective[j] - m.rows.iter().zip(y).map(|(r, yi)| yi * column(r)).sum::<f64>();
+            assert!(rc >= -1e-6, "variable {j}: reduced cost {rc}");
+        }
     }
 }

@@ -17,7 +17,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ridematch::generate::{generate_batch, BatchConfig};
 use ridematch::matching::alonso_mora::{
-    greedy, solve_trips, trip_graph, AlonsoMora, AlonsoMoraConfig, TripEdge, TripProblem,
+    greedy, solve_trips, solve_trips_with, trip_graph, trip_problem, AlonsoMora, AlonsoMoraConfig, Fixing, TripEdge,
+    TripProblem,
 };
 use ridematch::matching::exact::{Exact, ExactConfig};
 use ridematch::matching::{solve, Matcher};
@@ -330,9 +331,9 @@ proptest! {
     /// The ILP (by parts, enumeration or the backend) is optimal, proven, and never worse than the
     /// greedy start.
     #[test]
-    fn trip_ilp_is_optimal(seed in any::<u64>()) {
+    fn trip_ilp_is_optimal(seed in any::<u64>(), fixing in prop_oneof![Just(Fixing::Off), Just(Fixing::On)]) {
         let p = random_problem(seed);
-        let sel = solve_trips(&p, None).unwrap();
+        let sel = solve_trips_with(&p, None, fixing).unwrap();
         prop_assert!(sel.proven_optimal);
         prop_assert!(sel.objective <= sel.start_objective);
         let best = brute_force_selection(&p);
@@ -403,4 +404,26 @@ fn deterministic() {
     let (a, b) = (am.run(&inst).unwrap(), am.run(&inst).unwrap());
     assert_eq!(a.plans, b.plans);
     assert_eq!(a.rebalancing, b.rebalancing);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(10))]
+
+    /// Reduced-cost fixing is exact on the trip ILPs of generated downtown batches (hundreds to
+    /// thousands of edges, half the fleet en route): the same proven optimum as the ILP over every edge,
+    /// its LP converging every time, and fewer edges left for the final ILP than the part has.
+    #[test]
+    fn fixing_keeps_the_optimum(seed in any::<u64>(), vehicles in 8usize..20, requests in 10usize..30, capacity in 2u32..5) {
+        let net = downtown_net();
+        let cfg = BatchConfig { vehicles, requests, capacity, enroute: 0.5, seed, ..BatchConfig::default() };
+        let inst = generate_batch(&net.spec, &net.oracle, &net.gravity, &cfg).unwrap();
+        let am = AlonsoMoraConfig { rtv_time_budget_s: None, ..AlonsoMoraConfig::default() };
+        let p = trip_problem(&inst, &am, &trip_graph(&inst, &am).unwrap());
+        let off = solve_trips_with(&p, None, Fixing::Off).unwrap();
+        let on = solve_trips_with(&p, None, Fixing::On).unwrap();
+        prop_assert!(off.proven_optimal && on.proven_optimal);
+        prop_assert_eq!((on.objective, on.served, on.cost), (off.objective, off.served, off.cost));
+        prop_assert_eq!(on.fixing.lp_failed, 0);
+        prop_assert!(on.fixing.kept < on.fixing.edges || on.fixing.edges == 0);
+    }
 }

@@ -7,10 +7,11 @@
 //! The ILP separates into independent parts (the connected components of vehicles and requests joined
 //! by trips): each is solved alone, with one vehicle by enumeration, else by the `solvers` ILP backend.
 
+use super::fixing::{kept_edges, lagrangian_bound};
 use crate::Error;
 use ridematch_solvers::lp::{ilp_backend, solve_ilp, IlpOptions, IlpStatus, LinearModel, Sense, VarSpec};
 use serde_json::json;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// One edge `(v, T)` of the RTV graph, in indices.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -72,6 +73,8 @@ pub struct Selection {
     pub objective: i64,
     /// The same for the start.
     pub start_objective: i64,
+    /// What reduced-cost fixing did.
+    pub fixing: FixingStats,
 }
 
 impl Selection {
@@ -91,6 +94,10 @@ impl Selection {
             "proven_optimal": self.proven_optimal,
             "backend": ilp_backend(),
             "mip_gap_requested": 0.0,
+            "reduced_cost_fixing": {
+                "parts": self.fixing.parts, "edges": self.fixing.edges, "lp_columns": self.fixing.lp_columns,
+                "rounds": self.fixing.rounds, "kept": self.fixing.kept, "lp_failed": self.fixing.lp_failed,
+            },
         })
     }
 }
@@ -132,13 +139,53 @@ pub fn greedy(p: &TripProblem) -> (Vec<usize>, bool) {
     (fill(status_quo).0, true)
 }
 
+/// How a part of the ILP with more than one vehicle is solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fixing {
+    /// The ILP over every edge.
+    Off,
+    /// Reduced-cost fixing first (`fixing.rs`), then the ILP over the edges that can still matter.
+    On,
+    /// `On` for parts with at least [`FIXING_MIN_EDGES`] edges.
+    Auto,
+}
+
+/// Parts at least this large use reduced-cost fixing under [`Fixing::Auto`].
+pub const FIXING_MIN_EDGES: usize = 1000;
+
+/// What reduced-cost fixing did, summed over the parts it ran on.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FixingStats {
+    /// Parts it ran on.
+    pub parts: usize,
+    /// Their edges.
+    pub edges: usize,
+    /// Columns of the last restricted LPs.
+    pub lp_columns: usize,
+    /// Rounds of column generation.
+    pub rounds: usize,
+    /// Edges left for the final ILP (0 for a part settled without it).
+    pub kept: usize,
+    /// Parts whose clarabel LP failed (solved over every edge instead).
+    pub lp_failed: usize,
+}
+
+/// Solves the ILP within `time_limit_s` for the whole batch, part by part, with [`Fixing::Auto`].
+///
+/// # Errors
+/// See [`solve_trips_with`].
+pub fn solve_trips(p: &TripProblem, time_limit_s: Option<f64>) -> Result<Selection, Error> {
+    solve_trips_with(p, time_limit_s, Fixing::Auto)
+}
+
 /// Solves the ILP within `time_limit_s` for the whole batch, part by part.
 ///
 /// # Errors
 /// A failure of the ILP backend, or a problem whose must-serve requests no start covers (the caller
 /// broke the status-quo invariant).
-pub fn solve_trips(p: &TripProblem, time_limit_s: Option<f64>) -> Result<Selection, Error> {
+pub fn solve_trips_with(p: &TripProblem, time_limit_s: Option<f64>, fixing: Fixing) -> Result<Selection, Error> {
     let started = Instant::now();
+    let deadline = time_limit_s.map(|t| started + Duration::from_secs_f64(t.max(0.0)));
     let (start, must_repair) = greedy(p);
     if !covers_must(p, &start) {
         return Err(Error::invalid("--algo alonso-mora", "internal error: no start serves every must-serve request"));
@@ -157,38 +204,46 @@ pub fn solve_trips(p: &TripProblem, time_limit_s: Option<f64>) -> Result<Selecti
         proven_optimal: true,
         objective: 0,
         start_objective: 0,
+        fixing: FixingStats::default(),
     };
     for part in parts(p) {
         sel.parts += 1;
         let c_ko = p.c_ko.unwrap_or_else(|| safe_penalty(p, &part));
         let part_start: Vec<usize> = start.iter().copied().filter(|e| part.edges.binary_search(e).is_ok()).collect();
         let start_value = value(p, &part, &part_start, c_ko);
-        let remaining = time_limit_s.map(|t| t - started.elapsed().as_secs_f64());
-        let (chosen, proven) = if part.vehicles.len() == 1 {
-            sel.by_enumeration += 1;
-            (enumerate_one(p, &part, c_ko), true)
-        } else if remaining.is_some_and(|t| t <= 0.0) {
-            sel.at_start += 1;
-            (part_start.clone(), false)
+        let solved = if part.vehicles.len() == 1 {
+            Solved::Enumerated(enumerate_one(p, &part, c_ko))
+        } else if deadline.is_some_and(|d| Instant::now() >= d) {
+            Solved::AtStart
         } else {
-            let (found, status) = solve_part(p, &part, c_ko, remaining)?;
-            match (found, status) {
-                (Some(x), IlpStatus::Optimal) if value(p, &part, &x, c_ko) <= start_value => {
-                    sel.ilp_optimal += 1;
-                    (x, true)
-                }
-                (Some(x), IlpStatus::TimeLimit) if value(p, &part, &x, c_ko) <= start_value => {
-                    sel.ilp_time_limit += 1;
-                    (x, false)
-                }
-                (_, status) => {
-                    if status == IlpStatus::TimeLimit {
-                        sel.ilp_time_limit += 1;
-                    } else {
-                        sel.at_start += 1;
-                    }
-                    (part_start.clone(), false)
-                }
+            let on = match fixing {
+                Fixing::Off => false,
+                Fixing::On => true,
+                Fixing::Auto => part.edges.len() >= FIXING_MIN_EDGES,
+            };
+            let incumbent = Incumbent { chosen: part_start.clone(), value: start_value };
+            if on {
+                by_fixing(p, &part, c_ko, incumbent, deadline, &mut sel.fixing)?
+            } else {
+                directly(p, &part, c_ko, incumbent, deadline)?
+            }
+        };
+        let (chosen, proven) = match solved {
+            Solved::Enumerated(x) => {
+                sel.by_enumeration += 1;
+                (x, true)
+            }
+            Solved::Optimal(x) => {
+                sel.ilp_optimal += 1;
+                (x, true)
+            }
+            Solved::TimeLimit(x) => {
+                sel.ilp_time_limit += 1;
+                (x.unwrap_or_else(|| part_start.clone()), false)
+            }
+            Solved::AtStart => {
+                sel.at_start += 1;
+                (part_start.clone(), false)
             }
         };
         sel.proven_optimal &= proven;
@@ -201,16 +256,104 @@ pub fn solve_trips(p: &TripProblem, time_limit_s: Option<f64>) -> Result<Selecti
     Ok(sel)
 }
 
+/// How a part was settled.
+enum Solved {
+    /// One vehicle: the best edge by enumeration.
+    Enumerated(Vec<usize>),
+    /// Proven optimal.
+    Optimal(Vec<usize>),
+    /// The time limit stopped the ILP: its best selection when no worse than the start.
+    TimeLimit(Option<Vec<usize>>),
+    /// No time left, or the backend gave nothing usable: the start.
+    AtStart,
+}
+
+/// The best selection known for a part, and its value.
+struct Incumbent {
+    chosen: Vec<usize>,
+    value: i64,
+}
+
+/// The ILP over every edge of the part, never worse than `incumbent`.
+fn directly(
+    p: &TripProblem,
+    part: &Part,
+    c_ko: i64,
+    incumbent: Incumbent,
+    deadline: Option<Instant>,
+) -> Result<Solved, Error> {
+    let (found, status) = solve_part(p, part, c_ko, remaining(deadline))?;
+    let found = found.filter(|x| value(p, part, x, c_ko) <= incumbent.value);
+    Ok(match (found, status) {
+        (Some(x), IlpStatus::Optimal) => Solved::Optimal(x),
+        (found, IlpStatus::TimeLimit) => Solved::TimeLimit(found),
+        _ => Solved::AtStart,
+    })
+}
+
+/// Reduced-cost fixing (`fixing.rs`): the Lagrangian bound from the LP's duals; the ILP over the LP's
+/// columns, which improves the incumbent; then, unless the bound or the columns already prove it
+/// optimal, the ILP over the edges that fixing keeps.
+fn by_fixing(
+    p: &TripProblem,
+    part: &Part,
+    c_ko: i64,
+    mut incumbent: Incumbent,
+    deadline: Option<Instant>,
+    stats: &mut FixingStats,
+) -> Result<Solved, Error> {
+    let Some(bound) = lagrangian_bound(p, part, c_ko, &incumbent.chosen, deadline) else {
+        stats.lp_failed += 1;
+        return directly(p, part, c_ko, incumbent, deadline);
+    };
+    stats.parts += 1;
+    stats.edges += part.edges.len();
+    stats.lp_columns += bound.columns.len();
+    stats.rounds += bound.rounds;
+    let proven_by_bound = |value: i64| bound.lower > (value - 1) as f64 + 1e-6;
+    let columns =
+        Part { vehicles: part.vehicles.clone(), requests: part.requests.clone(), edges: bound.columns.clone() };
+    let (found, status) = solve_part(p, &columns, c_ko, remaining(deadline))?;
+    let mut columns_optimal = false;
+    if let Some(x) = found.filter(|x| value(p, part, x, c_ko) <= incumbent.value) {
+        columns_optimal = status == IlpStatus::Optimal;
+        incumbent = Incumbent { value: value(p, part, &x, c_ko), chosen: x };
+    }
+    if proven_by_bound(incumbent.value) {
+        return Ok(Solved::Optimal(incumbent.chosen));
+    }
+    let kept = kept_edges(p, part, &bound, incumbent.value, &incumbent.chosen);
+    if columns_optimal && kept.iter().all(|e| columns.edges.binary_search(e).is_ok()) {
+        return Ok(Solved::Optimal(incumbent.chosen));
+    }
+    stats.kept += kept.len();
+    let reduced = Part { vehicles: part.vehicles.clone(), requests: part.requests.clone(), edges: kept };
+    if deadline.is_some_and(|d| Instant::now() >= d) {
+        return Ok(Solved::TimeLimit(Some(incumbent.chosen)));
+    }
+    let (found, status) = solve_part(p, &reduced, c_ko, remaining(deadline))?;
+    let better = found.filter(|x| value(p, part, x, c_ko) < incumbent.value);
+    Ok(match (better, status) {
+        (x, IlpStatus::Optimal) => Solved::Optimal(x.unwrap_or(incumbent.chosen)),
+        (x, _) => Solved::TimeLimit(Some(x.unwrap_or(incumbent.chosen))),
+    })
+}
+
+/// Seconds until `deadline`.
+fn remaining(deadline: Option<Instant>) -> Option<f64> {
+    deadline.map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64())
+}
+
 /// One independent part: its vehicles, requests and edges (each ascending).
-struct Part {
-    vehicles: Vec<usize>,
-    requests: Vec<usize>,
-    edges: Vec<usize>,
+pub(super) struct Part {
+    pub vehicles: Vec<usize>,
+    pub requests: Vec<usize>,
+    pub edges: Vec<usize>,
 }
 
 /// The connected components of vehicles and requests joined by edges; a request without any edge is
 /// a part of its own (it can only be ignored).
-fn parts(p: &TripProblem) -> Vec<Part> {
+pub(super) fn parts(p: &TripProblem) -> Vec<Part> {
     let n = p.vehicles + p.must.len();
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -257,7 +400,7 @@ fn parts(p: &TripProblem) -> Vec<Part> {
 }
 
 /// `1 + Σ_v max(0, max_T c_vT)` over the part: serving one more request always outweighs any cost.
-fn safe_penalty(p: &TripProblem, part: &Part) -> i64 {
+pub(super) fn safe_penalty(p: &TripProblem, part: &Part) -> i64 {
     let mut best = vec![0i64; p.vehicles];
     for &e in &part.edges {
         let t = &p.edges[e];
@@ -267,7 +410,7 @@ fn safe_penalty(p: &TripProblem, part: &Part) -> i64 {
 }
 
 /// `Σ c_vT + c_ko · ignored` of `chosen` within `part`.
-fn value(p: &TripProblem, part: &Part, chosen: &[usize], c_ko: i64) -> i64 {
+pub(super) fn value(p: &TripProblem, part: &Part, chosen: &[usize], c_ko: i64) -> i64 {
     let (served, cost) = totals(p, chosen);
     cost + c_ko * (part.requests.len() - served) as i64
 }
@@ -297,17 +440,13 @@ fn enumerate_one(p: &TripProblem, part: &Part, c_ko: i64) -> Vec<usize> {
     }
 }
 
-/// The part's ILP: the chosen edges (when the backend returned a solution that
-/// rounds to a feasible selection) and the status.
-fn solve_part(
-    p: &TripProblem,
-    part: &Part,
-    c_ko: i64,
-    time_limit_s: Option<f64>,
-) -> Result<(Option<Vec<usize>>, IlpStatus), Error> {
+/// The part's ILP over `part.edges` (`var`: binary, or non-negative for the LP relaxation): one
+/// variable per edge, then one `χ_r` per request that may be ignored; the vehicle rows (`≤ 1`) in
+/// `part.vehicles` order, then the request rows (`= 1`) in `part.requests` order.
+pub(super) fn part_model(p: &TripProblem, part: &Part, c_ko: i64, var: VarSpec) -> LinearModel {
     let mut m = LinearModel::default();
     for &e in &part.edges {
-        m.add_var(VarSpec::binary(), p.edges[e].cost as f64);
+        m.add_var(var, p.edges[e].cost as f64);
     }
     let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); p.must.len()];
     let mut per_vehicle: Vec<Vec<(usize, f64)>> = vec![Vec::new(); p.vehicles];
@@ -323,11 +462,23 @@ fn solve_part(
     for &r in &part.requests {
         let mut row = std::mem::take(&mut rows[r]);
         if !p.must[r] {
-            let chi = m.add_var(VarSpec::binary(), c_ko as f64);
+            let chi = m.add_var(var, c_ko as f64);
             row.push((chi, 1.0));
         }
         m.add_row(row, Sense::Eq, 1.0);
     }
+    m
+}
+
+/// The part's ILP: the chosen edges (when the backend returned a solution that
+/// rounds to a feasible selection) and the status.
+fn solve_part(
+    p: &TripProblem,
+    part: &Part,
+    c_ko: i64,
+    time_limit_s: Option<f64>,
+) -> Result<(Option<Vec<usize>>, IlpStatus), Error> {
+    let m = part_model(p, part, c_ko, VarSpec::binary());
     let opts = IlpOptions { time_limit_seconds: time_limit_s, exact: true, mip_gap: None };
     let res =
         solve_ilp(&m, &opts).map_err(|e| Error::invalid("--algo alonso-mora", format!("the trip ILP failed: {e}")))?;

@@ -6,12 +6,15 @@
 //! A vehicle's fixed part is only its onboard passengers: requests assigned earlier but not picked up
 //! return to the pool as must-serve requests (`must`), and may move to another vehicle.
 
+mod fixing;
 mod ilp;
 mod rtv;
 mod rv;
 mod travel;
 
-pub use ilp::{greedy, solve_trips, Selection, TripEdge, TripProblem};
+pub use ilp::{
+    greedy, solve_trips, solve_trips_with, Fixing, FixingStats, Selection, TripEdge, TripProblem, FIXING_MIN_EDGES,
+};
 
 use super::rebalance::rebalance;
 use super::{MatchOutcome, Matcher, Settings};
@@ -50,6 +53,9 @@ pub struct AlonsoMoraConfig {
     pub c_ko: Option<i64>,
     /// `rebalancing = on|off`.
     pub rebalancing: bool,
+    /// `ilp_fixing = auto|on|off`: reduced-cost fixing before the ILP of a part (exact; `auto` for
+    /// parts of at least [`FIXING_MIN_EDGES`] edges).
+    pub ilp_fixing: Fixing,
 }
 
 impl Default for AlonsoMoraConfig {
@@ -65,12 +71,13 @@ impl Default for AlonsoMoraConfig {
             ilp_time_limit_s: Some(20.0),
             c_ko: None,
             rebalancing: true,
+            ilp_fixing: Fixing::Auto,
         }
     }
 }
 
 /// The settings keys Alonso-Mora reads.
-pub const SETTINGS: [&str; 10] = [
+pub const SETTINGS: [&str; 11] = [
     "cost",
     "rv_max_vehicles_per_request",
     "max_trip_size",
@@ -80,6 +87,7 @@ pub const SETTINGS: [&str; 10] = [
     "ilp_time_limit_s",
     "c_ko",
     "rebalancing",
+    "ilp_fixing",
     "preset",
 ];
 
@@ -98,6 +106,7 @@ impl AlonsoMoraConfig {
             ilp_time_limit_s: None,
             c_ko: None,
             rebalancing: false,
+            ilp_fixing: Fixing::Auto,
         }
     }
 
@@ -137,6 +146,13 @@ impl AlonsoMoraConfig {
             },
         }
         c.rebalancing = s.choice("rebalancing", &["off", "on"], if c.rebalancing { "on" } else { "off" })? == "on";
+        if s.get("ilp_fixing").is_some() {
+            c.ilp_fixing = match s.choice("ilp_fixing", &["auto", "on", "off"], "auto")? {
+                "on" => Fixing::On,
+                "off" => Fixing::Off,
+                _ => Fixing::Auto,
+            };
+        }
         Ok(c)
     }
 
@@ -160,6 +176,7 @@ impl AlonsoMoraConfig {
             "ilp_time_limit_s": self.ilp_time_limit_s,
             "c_ko": self.c_ko.map_or(json!("auto"), |k| json!(k)),
             "rebalancing": self.rebalancing,
+            "ilp_fixing": format!("{:?}", self.ilp_fixing).to_lowercase(),
         })
     }
 }
@@ -271,6 +288,29 @@ impl AlonsoMora {
     }
 }
 
+/// The ILP's data for a trip graph: requests by their index in `graph.requests`, `K_max` the fleet's
+/// largest.
+pub fn trip_problem(inst: &Instance, cfg: &AlonsoMoraConfig, graph: &TripGraph) -> TripProblem {
+    let index: BTreeMap<RequestId, usize> = graph.requests.iter().enumerate().map(|(i, &r)| (r, i)).collect();
+    TripProblem {
+        vehicles: inst.vehicles().len(),
+        must: graph.must.clone(),
+        edges: graph
+            .trips
+            .iter()
+            .map(|t| TripEdge {
+                vehicle: t.vehicle.index(),
+                requests: t.requests.iter().map(|r| index[r]).collect(),
+                cost: t.cost,
+                status_quo: t.status_quo,
+                forced: t.forced,
+            })
+            .collect(),
+        k_max: inst.vehicles().iter().map(|v| cfg.k_max(inst, v.id)).max().unwrap_or(0),
+        c_ko: cfg.c_ko,
+    }
+}
+
 impl Matcher for AlonsoMora {
     fn name(&self) -> &'static str {
         "alonso-mora"
@@ -280,25 +320,8 @@ impl Matcher for AlonsoMora {
         let cfg = &self.config;
         let graph = trip_graph(inst, cfg)?;
         let start = Instant::now();
-        let index: BTreeMap<RequestId, usize> = graph.requests.iter().enumerate().map(|(i, &r)| (r, i)).collect();
-        let problem = TripProblem {
-            vehicles: inst.vehicles().len(),
-            must: graph.must.clone(),
-            edges: graph
-                .trips
-                .iter()
-                .map(|t| TripEdge {
-                    vehicle: t.vehicle.index(),
-                    requests: t.requests.iter().map(|r| index[r]).collect(),
-                    cost: t.cost,
-                    status_quo: t.status_quo,
-                    forced: t.forced,
-                })
-                .collect(),
-            k_max: inst.vehicles().iter().map(|v| cfg.k_max(inst, v.id)).max().unwrap_or(0),
-            c_ko: cfg.c_ko,
-        };
-        let sel = solve_trips(&problem, cfg.ilp_time_limit_s)?;
+        let problem = trip_problem(inst, cfg, &graph);
+        let sel = solve_trips_with(&problem, cfg.ilp_time_limit_s, cfg.ilp_fixing)?;
         let ilp_time = start.elapsed();
         let mut plans: Vec<Vec<Stop>> = graph.empty.iter().map(|(_, p)| p.clone()).collect();
         let mut served = vec![false; graph.requests.len()];

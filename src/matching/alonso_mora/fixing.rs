@@ -24,6 +24,10 @@ use std::time::Instant;
 
 /// Edges joining per vehicle and round of column generation.
 const JOIN_PER_VEHICLE: usize = 3;
+/// Edges per vehicle in the first restricted LP, by reduced cost under the subgradient's multipliers.
+const INITIAL_PER_VEHICLE: usize = 5;
+/// Subgradient steps that warm the multipliers before the first LP.
+const SUBGRADIENT_STEPS: usize = 60;
 /// Rounds of column generation at most.
 const MAX_ROUNDS: usize = 60;
 
@@ -32,6 +36,8 @@ const MAX_ROUNDS: usize = 60;
 pub(super) struct Bound {
     /// The edges of the last restricted LP, ascending (a subset of the part's).
     pub columns: Vec<usize>,
+    /// Their values in that LP's solution.
+    pub x: Vec<f64>,
     /// `π_r`, per request of the batch (0 outside the part).
     pub pi: Vec<f64>,
     /// `L(π)`.
@@ -41,8 +47,9 @@ pub(super) struct Bound {
 }
 
 /// The Lagrangian bound of `part`, starting the restricted LP from `start` (a feasible selection of
-/// the part) and each vehicle's cheapest edge of each size; `None` when clarabel does not converge on
-/// a restricted LP.
+/// the part) and each vehicle's cheapest edge of each size, until no edge prices out, [`MAX_ROUNDS`],
+/// or `deadline`; when a restricted LP does not solve (time, convergence), the previous round's bound,
+/// and `None` when that was the first.
 pub(super) fn lagrangian_bound(
     p: &TripProblem,
     part: &Part,
@@ -52,28 +59,35 @@ pub(super) fn lagrangian_bound(
 ) -> Option<Bound> {
     let mut in_lp = vec![false; p.edges.len()];
     start.iter().for_each(|&e| in_lp[e] = true);
-    let mut cheapest: Vec<Option<usize>> = vec![None; p.vehicles * (p.k_max.max(1) + 1)];
+    let upper = super::ilp::value(p, part, start, c_ko);
+    let pi0 = subgradient(p, part, c_ko, upper);
+    let mut per_vehicle: Vec<Vec<(f64, usize)>> = vec![Vec::new(); p.vehicles];
     for &e in &part.edges {
-        let t = &p.edges[e];
-        let slot = t.vehicle * (p.k_max.max(1) + 1) + t.requests.len().min(p.k_max.max(1));
-        if cheapest[slot].is_none_or(|c| (t.cost, e) < (p.edges[c].cost, c)) {
-            cheapest[slot] = Some(e);
-        }
+        per_vehicle[p.edges[e].vehicle].push((reduced_cost(p, e, &pi0), e));
     }
-    cheapest.into_iter().flatten().for_each(|e| in_lp[e] = true);
+    for list in &mut per_vehicle {
+        let k = INITIAL_PER_VEHICLE.min(list.len());
+        if k == 0 {
+            continue;
+        }
+        list.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        list[..k].iter().for_each(|&(_, e)| in_lp[e] = true);
+    }
     let scale = 1.0 + part.edges.iter().map(|&e| p.edges[e].cost.abs()).max().unwrap_or(0).max(c_ko) as f64;
     let tolerance = 1e-7 * scale;
     let mut rounds = 0;
+    let mut last: Option<Bound> = None;
     loop {
         rounds += 1;
         let columns: Vec<usize> = part.edges.iter().copied().filter(|&e| in_lp[e]).collect();
         let lp_part = Part { vehicles: part.vehicles.clone(), requests: part.requests.clone(), edges: columns };
         let model = part_model(p, &lp_part, c_ko, VarSpec::non_negative());
         let remaining = deadline.map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64());
-        let lp = solve_lp_clarabel(&model, remaining).ok()?;
-        if lp.status != LpStatus::Optimal {
-            return None;
-        }
+        let lp = solve_lp_clarabel(&model, remaining).ok().filter(|lp| lp.status == LpStatus::Optimal);
+        let Some(lp) = lp else {
+            // Out of time or not converged: the previous round's multipliers still give a bound.
+            return last;
+        };
         let nv = part.vehicles.len();
         let mut pi = vec![0.0; p.must.len()];
         let mut mu = vec![0.0; p.vehicles];
@@ -103,16 +117,80 @@ pub(super) fn lagrangian_bound(
                 joined += 1;
             }
         }
+        let lower = lagrangian_value(p, part, c_ko, &pi);
+        let x = lp.x[..lp_part.edges.len()].to_vec();
+        let bound = Bound { columns: lp_part.edges, x, pi, lower, rounds };
         let out_of_time = deadline.is_some_and(|d| Instant::now() >= d);
         if joined == 0 || rounds >= MAX_ROUNDS || out_of_time {
-            let lower = lagrangian_value(p, part, c_ko, &pi);
-            return Some(Bound { columns: lp_part.edges, pi, lower, rounds });
+            return Some(bound);
         }
+        last = Some(bound);
     }
 }
 
+/// Multipliers from [`SUBGRADIENT_STEPS`] subgradient steps on `L(π)` (Polyak steps towards
+/// `upper`, halved when the bound stalls), starting from each request's cheapest edge per request
+/// served; only the first LP's columns depend on them.
+fn subgradient(p: &TripProblem, part: &Part, c_ko: i64, upper: i64) -> Vec<f64> {
+    let mut pi = vec![f64::INFINITY; p.must.len()];
+    for &e in &part.edges {
+        let t = &p.edges[e];
+        let share = t.cost as f64 / t.requests.len() as f64;
+        t.requests.iter().for_each(|&r| pi[r] = pi[r].min(share));
+    }
+    for &r in &part.requests {
+        if !pi[r].is_finite() {
+            pi[r] = 0.0;
+        }
+    }
+    let mut best_pi = pi.clone();
+    let mut best = f64::NEG_INFINITY;
+    let mut step = 1.0;
+    let mut stall = 0;
+    let mut arg: Vec<Option<(f64, usize)>> = vec![None; p.vehicles];
+    let mut g = vec![0.0f64; p.must.len()];
+    for _ in 0..SUBGRADIENT_STEPS {
+        arg.iter_mut().for_each(|a| *a = None);
+        for &e in &part.edges {
+            let v = p.edges[e].vehicle;
+            let rc = reduced_cost(p, e, &pi);
+            if rc < 0.0 && arg[v].is_none_or(|(b, _)| rc < b) {
+                arg[v] = Some((rc, e));
+            }
+        }
+        let mut value = 0.0;
+        for &r in &part.requests {
+            let ignore = !p.must[r] && (c_ko as f64) < pi[r];
+            value += pi[r] + if ignore { c_ko as f64 - pi[r] } else { 0.0 };
+            g[r] = if ignore { 0.0 } else { 1.0 };
+        }
+        for &v in &part.vehicles {
+            if let Some((rc, e)) = arg[v] {
+                value += rc;
+                p.edges[e].requests.iter().for_each(|&r| g[r] -= 1.0);
+            }
+        }
+        if value > best {
+            (best, stall) = (value, 0);
+            best_pi.clone_from(&pi);
+        } else {
+            stall += 1;
+            if stall >= 5 {
+                (step, stall) = (step / 2.0, 0);
+            }
+        }
+        let norm: f64 = part.requests.iter().map(|&r| g[r] * g[r]).sum();
+        if norm == 0.0 {
+            break;
+        }
+        let t = step * ((upper as f64) - value).max(1.0) / norm;
+        part.requests.iter().for_each(|&r| pi[r] += t * g[r]);
+    }
+    best_pi
+}
+
 /// `rc_vT = c_vT − Σ_{r∈T} π_r`.
-fn reduced_cost(p: &TripProblem, e: usize, pi: &[f64]) -> f64 {
+pub(super) fn reduced_cost(p: &TripProblem, e: usize, pi: &[f64]) -> f64 {
     let t = &p.edges[e];
     t.cost as f64 - t.requests.iter().map(|&r| pi[r]).sum::<f64>()
 }

@@ -7,6 +7,7 @@
 //! The ILP separates into independent parts (the connected components of vehicles and requests joined
 //! by trips): each is solved alone, with one vehicle by enumeration, else by the `solvers` ILP backend.
 
+use super::branch::{branch_and_bound, round_lp};
 use super::fixing::{kept_edges, lagrangian_bound};
 use crate::Error;
 use ridematch_solvers::lp::{ilp_backend, solve_ilp, IlpOptions, IlpStatus, LinearModel, Sense, VarSpec};
@@ -97,6 +98,8 @@ impl Selection {
             "reduced_cost_fixing": {
                 "parts": self.fixing.parts, "edges": self.fixing.edges, "lp_columns": self.fixing.lp_columns,
                 "rounds": self.fixing.rounds, "kept": self.fixing.kept, "lp_failed": self.fixing.lp_failed,
+                "nodes": self.fixing.nodes, "components": self.fixing.components,
+                "search_stopped": self.fixing.search_stopped,
             },
         })
     }
@@ -168,6 +171,12 @@ pub struct FixingStats {
     pub kept: usize,
     /// Parts whose clarabel LP failed (solved over every edge instead).
     pub lp_failed: usize,
+    /// Branch-and-bound nodes expanded.
+    pub nodes: u64,
+    /// Independent components of the kept edges.
+    pub components: usize,
+    /// Components where branch and bound hit its node limit or the deadline (the backend ILP took over).
+    pub search_stopped: usize,
 }
 
 /// Solves the ILP within `time_limit_s` for the whole batch, part by part, with [`Fixing::Auto`].
@@ -291,9 +300,10 @@ fn directly(
     })
 }
 
-/// Reduced-cost fixing (`fixing.rs`): the Lagrangian bound from the LP's duals; the ILP over the LP's
-/// columns, which improves the incumbent; then, unless the bound or the columns already prove it
-/// optimal, the ILP over the edges that fixing keeps.
+/// Reduced-cost fixing (`fixing.rs`): the Lagrangian bound from the LP's duals; a better incumbent
+/// from rounding the LP and from the ILP over the LP's columns; then, unless the bound proves it
+/// optimal, the edges fixing keeps, split into independent components, each settled by enumeration,
+/// branch and bound (`branch.rs`) or, past its node limit, the backend ILP.
 fn by_fixing(
     p: &TripProblem,
     part: &Part,
@@ -302,7 +312,9 @@ fn by_fixing(
     deadline: Option<Instant>,
     stats: &mut FixingStats,
 ) -> Result<Solved, Error> {
-    let Some(bound) = lagrangian_bound(p, part, c_ko, &incumbent.chosen, deadline) else {
+    // Column generation may take half the time left, the ILPs the rest.
+    let lp_deadline = deadline.map(|d| Instant::now() + d.saturating_duration_since(Instant::now()) / 2);
+    let Some(bound) = lagrangian_bound(p, part, c_ko, &incumbent.chosen, lp_deadline) else {
         stats.lp_failed += 1;
         return directly(p, part, c_ko, incumbent, deadline);
     };
@@ -311,32 +323,58 @@ fn by_fixing(
     stats.lp_columns += bound.columns.len();
     stats.rounds += bound.rounds;
     let proven_by_bound = |value: i64| bound.lower > (value - 1) as f64 + 1e-6;
+    if let Some(x) = round_lp(p, part, &bound).filter(|x| value(p, part, x, c_ko) < incumbent.value) {
+        incumbent = Incumbent { value: value(p, part, &x, c_ko), chosen: x };
+    }
     let columns =
         Part { vehicles: part.vehicles.clone(), requests: part.requests.clone(), edges: bound.columns.clone() };
-    let (found, status) = solve_part(p, &columns, c_ko, remaining(deadline))?;
-    let mut columns_optimal = false;
-    if let Some(x) = found.filter(|x| value(p, part, x, c_ko) <= incumbent.value) {
-        columns_optimal = status == IlpStatus::Optimal;
+    let (found, _) = solve_part(p, &columns, c_ko, remaining(deadline))?;
+    if let Some(x) = found.filter(|x| value(p, part, x, c_ko) < incumbent.value) {
         incumbent = Incumbent { value: value(p, part, &x, c_ko), chosen: x };
     }
     if proven_by_bound(incumbent.value) {
         return Ok(Solved::Optimal(incumbent.chosen));
     }
     let kept = kept_edges(p, part, &bound, incumbent.value, &incumbent.chosen);
-    if columns_optimal && kept.iter().all(|e| columns.edges.binary_search(e).is_ok()) {
-        return Ok(Solved::Optimal(incumbent.chosen));
-    }
     stats.kept += kept.len();
-    let reduced = Part { vehicles: part.vehicles.clone(), requests: part.requests.clone(), edges: kept };
-    if deadline.is_some_and(|d| Instant::now() >= d) {
-        return Ok(Solved::TimeLimit(Some(incumbent.chosen)));
+    // What fixing keeps falls apart into independent components: each solved alone, by enumeration
+    // with one vehicle, else by branch and bound, else (node limit) by the backend ILP.
+    let mut chosen = Vec::new();
+    let mut proven = true;
+    for comp in components(p, &part.requests, &kept) {
+        stats.components += 1;
+        let start: Vec<usize> =
+            incumbent.chosen.iter().copied().filter(|e| comp.edges.binary_search(e).is_ok()).collect();
+        if comp.vehicles.len() <= 1 {
+            chosen.extend(enumerate_one(p, &comp, c_ko));
+            continue;
+        }
+        let upper = value(p, &comp, &start, c_ko);
+        let searched = branch_and_bound(p, &comp, c_ko, &bound.pi, &comp.edges, &start, upper, deadline);
+        stats.nodes += searched.nodes;
+        if searched.complete {
+            chosen.extend(searched.chosen);
+            continue;
+        }
+        stats.search_stopped += 1;
+        let found = if deadline.is_some_and(|d| Instant::now() >= d) {
+            (None, IlpStatus::TimeLimit)
+        } else {
+            solve_part(p, &comp, c_ko, remaining(deadline))?
+        };
+        match found {
+            (Some(x), status) if value(p, &comp, &x, c_ko) <= searched.value => {
+                proven &= status == IlpStatus::Optimal;
+                chosen.extend(x);
+            }
+            (_, status) => {
+                proven &= status == IlpStatus::Optimal;
+                chosen.extend(searched.chosen);
+            }
+        }
     }
-    let (found, status) = solve_part(p, &reduced, c_ko, remaining(deadline))?;
-    let better = found.filter(|x| value(p, part, x, c_ko) < incumbent.value);
-    Ok(match (better, status) {
-        (x, IlpStatus::Optimal) => Solved::Optimal(x.unwrap_or(incumbent.chosen)),
-        (x, _) => Solved::TimeLimit(Some(x.unwrap_or(incumbent.chosen))),
-    })
+    chosen.sort_unstable();
+    Ok(if proven { Solved::Optimal(chosen) } else { Solved::TimeLimit(Some(chosen)) })
 }
 
 /// Seconds until `deadline`.
@@ -354,6 +392,14 @@ pub(super) struct Part {
 /// The connected components of vehicles and requests joined by edges; a request without any edge is
 /// a part of its own (it can only be ignored).
 pub(super) fn parts(p: &TripProblem) -> Vec<Part> {
+    let all: Vec<usize> = (0..p.edges.len()).collect();
+    let requests: Vec<usize> = (0..p.must.len()).collect();
+    components(p, &requests, &all)
+}
+
+/// The connected components of `requests` and the vehicles of `edges`, joined by `edges` (every edge's
+/// requests among `requests`), each part's lists ascending.
+pub(super) fn components(p: &TripProblem, requests: &[usize], edges: &[usize]) -> Vec<Part> {
     let n = p.vehicles + p.must.len();
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -363,7 +409,8 @@ pub(super) fn parts(p: &TripProblem) -> Vec<Part> {
         }
         x
     }
-    for t in &p.edges {
+    for &e in edges {
+        let t = &p.edges[e];
         for &r in &t.requests {
             let (a, b) = (find(&mut parent, t.vehicle), find(&mut parent, p.vehicles + r));
             parent[a.max(b)] = a.min(b);
@@ -379,21 +426,18 @@ pub(super) fn parts(p: &TripProblem) -> Vec<Part> {
         }
         index[root]
     };
-    let has_edge: Vec<bool> = {
-        let mut h = vec![false; p.vehicles];
-        p.edges.iter().for_each(|t| h[t.vehicle] = true);
-        h
-    };
+    let mut has_edge = vec![false; p.vehicles];
+    edges.iter().for_each(|&e| has_edge[p.edges[e].vehicle] = true);
     for v in (0..p.vehicles).filter(|&v| has_edge[v]) {
         let k = part_of(&mut parent, v, &mut out);
         out[k].vehicles.push(v);
     }
-    for r in 0..p.must.len() {
+    for &r in requests {
         let k = part_of(&mut parent, p.vehicles + r, &mut out);
         out[k].requests.push(r);
     }
-    for (e, t) in p.edges.iter().enumerate() {
-        let k = part_of(&mut parent, t.vehicle, &mut out);
+    for &e in edges {
+        let k = part_of(&mut parent, p.edges[e].vehicle, &mut out);
         out[k].edges.push(e);
     }
     out

@@ -6,6 +6,7 @@
 //! A vehicle's fixed part is only its onboard passengers: requests assigned earlier but not picked up
 //! return to the pool as must-serve requests (`must`), and may move to another vehicle.
 
+mod branch;
 mod fixing;
 mod ilp;
 mod rtv;

@@ -141,7 +141,9 @@ impl Node<'_> {
             return;
         }
         self.nodes += 1;
-        if self.nodes >= NODE_LIMIT || (self.nodes % 256 == 0 && self.deadline.is_some_and(|d| Instant::now() >= d)) {
+        if self.nodes >= NODE_LIMIT
+            || (self.nodes.is_multiple_of(256) && self.deadline.is_some_and(|d| Instant::now() >= d))
+        {
             self.stopped = true;
             return;
         }

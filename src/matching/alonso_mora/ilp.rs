@@ -111,11 +111,12 @@ impl Selection {
 /// greedy on what is left (always feasible). Returns the chosen edges and whether the repair ran.
 pub fn greedy(p: &TripProblem) -> (Vec<usize>, bool) {
     let mut order: Vec<usize> = (0..p.edges.len()).collect();
-    order.sort_by_key(|&e| {
+    let key = |e: usize| {
         let t = &p.edges[e];
         let oversized = t.forced && t.requests.len() > p.k_max;
-        (!oversized, std::cmp::Reverse(t.requests.len()), t.cost, t.vehicle, t.requests.clone())
-    });
+        (!oversized, std::cmp::Reverse(t.requests.len()), t.cost, t.vehicle, &t.requests)
+    };
+    order.sort_unstable_by(|&a, &b| key(a).cmp(&key(b)).then(a.cmp(&b)));
     let fill = |mut chosen: Vec<usize>| {
         let mut v_used = vec![false; p.vehicles];
         let mut r_used = vec![false; p.must.len()];
@@ -325,6 +326,9 @@ fn by_fixing(
     let proven_by_bound = |value: i64| bound.lower > (value - 1) as f64 + 1e-6;
     if let Some(x) = round_lp(p, part, &bound).filter(|x| value(p, part, x, c_ko) < incumbent.value) {
         incumbent = Incumbent { value: value(p, part, &x, c_ko), chosen: x };
+    }
+    if proven_by_bound(incumbent.value) {
+        return Ok(Solved::Optimal(incumbent.chosen));
     }
     let columns =
         Part { vehicles: part.vehicles.clone(), requests: part.requests.clone(), edges: bound.columns.clone() };

@@ -8,7 +8,48 @@ use super::travel::Travel;
 use super::{Cut, Trip};
 use crate::model::{RequestId, Stop, VehicleId};
 use std::collections::{BTreeSet, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
 use std::time::{Duration, Instant};
+
+/// One level of a vehicle's trips: trip (sorted requests) → index into its trips.
+type Level = HashMap<Vec<RequestId>, usize, BuildHasherDefault<TripHasher>>;
+
+/// A multiplicative hasher for trip keys, short lists of ids built here (std's SipHash, which resists
+/// adversarial keys, cost more than the lookups it served).
+#[derive(Default)]
+pub(super) struct TripHasher(u64);
+
+impl TripHasher {
+    fn add(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+}
+
+impl Hasher for TripHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.add(u64::from(x));
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        self.add(x);
+    }
+
+    fn write_usize(&mut self, x: usize) {
+        self.add(x as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
 
 /// The caps of one vehicle's enumeration.
 #[derive(Clone, Copy, Debug)]
@@ -34,12 +75,12 @@ pub(super) fn build_rtv(
     let start = Instant::now();
     let mut trips: Vec<Trip> = Vec::new();
     // levels[k - 1]: trip of size k → index into `trips`.
-    let mut levels: Vec<HashMap<Vec<RequestId>, usize>> = Vec::new();
+    let mut levels: Vec<Level> = Vec::new();
     let mut cut = None;
     let mut rv: Vec<RequestId> = singles.iter().map(|t| t.requests[0]).collect();
     rv.sort_unstable();
     if limits.k_max >= 1 && !singles.is_empty() {
-        levels.push(HashMap::new());
+        levels.push(Level::default());
         for t in singles {
             if limits.max_trips.is_some_and(|m| trips.len() >= m) {
                 cut = Some(Cut::TripCap(1));
@@ -55,25 +96,29 @@ pub(super) fn build_rtv(
         let mut bases: Vec<&Vec<RequestId>> = below.keys().collect();
         bases.sort_by_key(|k| (trips[below[*k]].cost, *k));
         let mut found: Vec<Trip> = Vec::new();
+        // Scratch buffers: the candidate set and one of its sub-trips (no allocation per candidate).
+        let (mut set, mut sub): (Vec<RequestId>, Vec<RequestId>) = (Vec::new(), Vec::new());
         'bases: for base in bases {
             let last = *base.last().expect("trips are not empty");
             for &r in rv.iter().filter(|&&r| r > last) {
                 if size == 2 && !rr.contains(&(last, r)) {
                     continue;
                 }
-                let mut set = base.clone();
+                set.clear();
+                set.extend_from_slice(base);
                 set.push(r);
                 let closed = (0..set.len() - 1).all(|skip| {
-                    let sub: Vec<RequestId> =
-                        set.iter().enumerate().filter(|&(i, _)| i != skip).map(|(_, &x)| x).collect();
-                    below.contains_key(&sub)
+                    sub.clear();
+                    sub.extend(set.iter().enumerate().filter(|&(i, _)| i != skip).map(|(_, &x)| x));
+                    below.contains_key(sub.as_slice())
                 });
                 if !closed {
                     continue;
                 }
                 let sub_route = |s: &[RequestId]| below.get(s).map(|&i| trips[i].plan.as_slice());
                 if let Some((cost, plan)) = travel.trip(v, &set, sub_route) {
-                    found.push(Trip { vehicle: v, requests: set, cost, plan, forced: false, status_quo: false });
+                    let requests = set.clone();
+                    found.push(Trip { vehicle: v, requests, cost, plan, forced: false, status_quo: false });
                 }
                 if limits.budget.is_some_and(|b| start.elapsed() >= b) {
                     cut = Some(Cut::TimeBudget(size));
@@ -88,7 +133,7 @@ pub(super) fn build_rtv(
         if found.is_empty() {
             break;
         }
-        let mut level = HashMap::new();
+        let mut level = Level::default();
         for t in found {
             level.insert(t.requests.clone(), trips.len());
             trips.push(t);
@@ -103,7 +148,7 @@ pub(super) fn build_rtv(
 /// The status-quo edge: a vehicle with assigned requests `A_v` keeps the trip `A_v` with its current
 /// plan unless enumeration found it, so that the must-serve rows of the ILP are always satisfiable;
 /// either way that trip is marked as the status quo (the greedy's must-serve repair starts from it).
-fn add_status_quo(travel: &Travel<'_>, v: VehicleId, levels: &[HashMap<Vec<RequestId>, usize>], trips: &mut Vec<Trip>) {
+fn add_status_quo(travel: &Travel<'_>, v: VehicleId, levels: &[Level], trips: &mut Vec<Trip>) {
     let veh = travel.inst.vehicle(v);
     if veh.assigned.is_empty() {
         return;

@@ -1,20 +1,22 @@
 //! Alonso-Mora per update (BASELINES.md §1) at paper scale (`downtown`, 290 vehicles, 46 requests)
 //! and city scale (`grid:60x60`, 3000 vehicles, 300 requests), capacity 4 and 10, default settings
 //! (RV cap 30, 0.2 s RTV budget per vehicle, 20 s ILP limit), with the trips enumerated, the budget
-//! cuts and the time of each phase printed once per case. The ILP backend is the build's
-//! (`--features highs` for HiGHS).
+//! cuts and the time of each phase printed once per case; and the paper-scale capacity-4 case again
+//! with a 0.3 ms RTV budget per vehicle (the anytime setting that fits 200 ms per update; the whole
+//! trade-off is `benches/alonso_mora_budgets.py`). The ILP backend is the build's (`--features highs`
+//! for HiGHS).
 
 #[path = "common/mod.rs"]
 mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use ridematch::matching::alonso_mora::AlonsoMora;
+use ridematch::matching::alonso_mora::{AlonsoMora, AlonsoMoraConfig};
 use ridematch::matching::Matcher;
 use ridematch::model::Instance;
 use std::hint::black_box;
 
-fn report(name: &str, inst: &Instance) {
-    let out = AlonsoMora::default().run(inst).unwrap();
+fn report(name: &str, am: &AlonsoMora, inst: &Instance) {
+    let out = am.run(inst).unwrap();
     let d = &out.details["alonso_mora"];
     eprintln!(
         "{name} [{}]: requests {} (must {}), trips {} {}, budget cuts {}, rv {:.3} s, rtv {:.3} s, ilp {:.3} s \
@@ -36,16 +38,17 @@ fn report(name: &str, inst: &Instance) {
 fn cases(c: &mut Criterion) {
     let mut g = c.benchmark_group("alonso_mora");
     g.sample_size(10);
-    for (scale, cap, inst) in [
-        ("paper", 4, common::paper(4)),
-        ("paper", 10, common::paper(10)),
-        ("city", 4, common::city(4)),
-        ("city", 10, common::city(10)),
+    let anytime = AlonsoMoraConfig { rtv_time_budget_s: Some(0.0003), ..AlonsoMoraConfig::default() };
+    for (name, config, inst) in [
+        ("paper/capacity=4", AlonsoMoraConfig::default(), common::paper(4)),
+        ("paper/capacity=4/rtv_time_budget_s=0.0003", anytime, common::paper(4)),
+        ("paper/capacity=10", AlonsoMoraConfig::default(), common::paper(10)),
+        ("city/capacity=4", AlonsoMoraConfig::default(), common::city(4)),
+        ("city/capacity=10", AlonsoMoraConfig::default(), common::city(10)),
     ] {
-        let name = format!("{scale}/capacity={cap}");
-        report(&name, &inst);
-        let am = AlonsoMora::default();
-        g.bench_function(&name, |b| b.iter(|| am.run(black_box(&inst)).unwrap()));
+        let am = AlonsoMora::new(config);
+        report(name, &am, &inst);
+        g.bench_function(name, |b| b.iter(|| am.run(black_box(&inst)).unwrap()));
     }
     g.finish();
 }

@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use ridematch::generate::{generate_batch, BatchConfig};
 use ridematch::matching::alonso_mora::{
     greedy, solve_trips, solve_trips_with, trip_graph, trip_problem, AlonsoMora, AlonsoMoraConfig, Fixing, TripEdge,
-    TripProblem,
+    TripProblem, MAX_C_KO,
 };
 use ridematch::matching::exact::{Exact, ExactConfig};
 use ridematch::matching::{solve, Matcher};
@@ -293,7 +293,12 @@ fn random_problem(seed: u64) -> TripProblem {
         }
         edges.push(edge(rng.gen_range(0..nv), &set, rng.gen_range(0..20)));
     }
-    let c_ko = if rng.gen_bool(0.5) { None } else { Some(rng.gen_range(1..40)) };
+    // Penalties: lexicographic-safe, small (ignoring can pay), or the largest accepted (rounding).
+    let c_ko = match rng.gen_range(0..4) {
+        0 | 1 => None,
+        2 => Some(rng.gen_range(1..40)),
+        _ => Some(MAX_C_KO - rng.gen_range(0..3)),
+    };
     TripProblem { vehicles: nv, must, edges, k_max: 4, c_ko }
 }
 

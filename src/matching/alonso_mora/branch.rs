@@ -55,164 +55,184 @@ pub(super) struct Searched {
     pub nodes: u64,
 }
 
-/// The best selection over `edges` (which contain `incumbent`, of value `upper`), by branch and bound.
+/// The best selection over `edges` (which contain `incumbent`, of value `upper`), by branch and bound
+/// with `bound`'s multipliers.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn branch_and_bound(
     p: &TripProblem,
     part: &Part,
     c_ko: i64,
-    pi: &[f64],
+    bound: &Bound,
     edges: &[usize],
     incumbent: &[usize],
     upper: i64,
     deadline: Option<Instant>,
 ) -> Searched {
-    let mut by_request: Vec<Vec<usize>> = vec![Vec::new(); p.must.len()];
-    for &e in edges {
-        p.edges[e].requests.iter().for_each(|&r| by_request[r].push(e));
-    }
-    let mut rc = vec![0.0; p.edges.len()];
-    for &e in edges {
-        rc[e] = reduced_cost(p, e, pi);
+    // Local indices: edge k is edges[k], request i is part.requests[i], vehicle j is part.vehicles[j].
+    let local_request = |r: usize| part.requests.binary_search(&r).expect("an edge's requests are in its part");
+    let local_vehicle = |v: usize| part.vehicles.binary_search(&v).expect("an edge's vehicle is in its part");
+    let items: Vec<Item> = edges
+        .iter()
+        .map(|&e| {
+            let t = &p.edges[e];
+            Item {
+                vehicle: local_vehicle(t.vehicle),
+                requests: t.requests.iter().map(|&r| local_request(r)).collect(),
+                cost: t.cost,
+                rc: reduced_cost(p, e, &bound.pi),
+            }
+        })
+        .collect();
+    let mut by_request: Vec<Vec<usize>> = vec![Vec::new(); part.requests.len()];
+    for (k, it) in items.iter().enumerate() {
+        it.requests.iter().for_each(|&i| by_request[i].push(k));
     }
     for list in &mut by_request {
-        list.sort_by(|&a, &b| rc[a].total_cmp(&rc[b]).then(a.cmp(&b)));
+        list.sort_by(|&a, &b| items[a].rc.total_cmp(&items[b].rc).then(a.cmp(&b)));
     }
-    let scale = 1e-9 * (upper.unsigned_abs() as f64 + 1.0) + 1e-6;
     let mut s = Node {
-        p,
         c_ko,
-        pi,
-        edges,
+        pi: part.requests.iter().map(|&r| bound.pi[r]).collect(),
+        must: part.requests.iter().map(|&r| p.must[r]).collect(),
+        items,
         by_request,
-        rc,
-        requests: &part.requests,
-        vehicles: &part.vehicles,
-        r_free: vec![true; p.must.len()],
-        v_free: vec![true; p.vehicles],
+        r_free: vec![true; part.requests.len()],
+        v_free: vec![true; part.vehicles.len()],
+        v_min: vec![0.0; part.vehicles.len()],
         chosen: Vec::new(),
         best: upper,
-        best_chosen: incumbent.to_vec(),
-        slack: scale,
+        best_chosen: None,
+        slack: bound.slack.min(0.25),
         nodes: 0,
         deadline,
         stopped: false,
-        v_min: vec![0.0; p.vehicles],
     };
     s.dfs(0);
-    let mut chosen = s.best_chosen;
+    let mut chosen: Vec<usize> = match &s.best_chosen {
+        Some(ks) => ks.iter().map(|&k| edges[k]).collect(),
+        None => incumbent.to_vec(),
+    };
     chosen.sort_unstable();
     Searched { chosen, value: s.best, complete: !s.stopped, nodes: s.nodes }
 }
 
-struct Node<'a> {
-    p: &'a TripProblem,
+/// An edge of the search, in local indices.
+struct Item {
+    vehicle: usize,
+    requests: Vec<usize>,
+    cost: i64,
+    rc: f64,
+}
+
+struct Node {
     c_ko: i64,
-    pi: &'a [f64],
-    edges: &'a [usize],
-    /// Per request, the edges covering it, by reduced cost.
+    /// Per local request: `π_r` and whether it is must-serve.
+    pi: Vec<f64>,
+    must: Vec<bool>,
+    items: Vec<Item>,
+    /// Per local request, the items covering it, by reduced cost.
     by_request: Vec<Vec<usize>>,
-    /// Reduced cost per edge of the problem (0 outside `edges`).
-    rc: Vec<f64>,
-    requests: &'a [usize],
-    vehicles: &'a [usize],
     r_free: Vec<bool>,
     v_free: Vec<bool>,
+    /// Scratch: each free vehicle's `min(0, min rc)` over its items still open.
+    v_min: Vec<f64>,
     chosen: Vec<usize>,
     best: i64,
-    best_chosen: Vec<usize>,
+    /// The items of the best selection found, if better than the incumbent.
+    best_chosen: Option<Vec<usize>>,
+    /// The rounding slack of bounds (below 1/2, so that the integer step holds).
     slack: f64,
     nodes: u64,
     deadline: Option<Instant>,
     stopped: bool,
-    /// Scratch: each free vehicle's `min(0, min rc)` over its edges still open.
-    v_min: Vec<f64>,
 }
 
-impl Node<'_> {
-    fn open(&self, e: usize) -> bool {
-        let t = &self.p.edges[e];
-        self.v_free[t.vehicle] && t.requests.iter().all(|&r| self.r_free[r])
+impl Node {
+    fn open(&self, k: usize) -> bool {
+        let it = &self.items[k];
+        self.v_free[it.vehicle] && it.requests.iter().all(|&i| self.r_free[i])
     }
 
-    /// `cost`: Σ c of the chosen edges plus `c_ko` per ignored request so far.
+    /// `cost`: Σ c of the chosen items plus `c_ko` per ignored request so far.
     fn dfs(&mut self, cost: i64) {
         if self.stopped {
             return;
         }
         self.nodes += 1;
-        if self.nodes >= NODE_LIMIT
+        if self.nodes > NODE_LIMIT
             || (self.nodes.is_multiple_of(256) && self.deadline.is_some_and(|d| Instant::now() >= d))
         {
             self.stopped = true;
             return;
         }
         // The node's bound, and the free request with the fewest options.
-        for &v in self.vehicles {
-            self.v_min[v] = 0.0;
-        }
-        for &e in self.edges {
-            if self.open(e) {
-                let v = self.p.edges[e].vehicle;
-                self.v_min[v] = self.v_min[v].min(self.rc[e]);
+        self.v_min.iter_mut().for_each(|m| *m = 0.0);
+        for k in 0..self.items.len() {
+            if self.open(k) {
+                let it = &self.items[k];
+                self.v_min[it.vehicle] = self.v_min[it.vehicle].min(it.rc);
             }
         }
         let mut bound = cost as f64;
         let mut branch: Option<(usize, usize)> = None;
-        for &r in self.requests.iter().filter(|&&r| self.r_free[r]) {
-            bound += self.pi[r] + if self.p.must[r] { 0.0 } else { (self.c_ko as f64 - self.pi[r]).min(0.0) };
-            let options = self.by_request[r].iter().filter(|&&e| self.open(e)).count() + usize::from(!self.p.must[r]);
+        for i in (0..self.pi.len()).filter(|&i| self.r_free[i]) {
+            bound += self.pi[i] + if self.must[i] { 0.0 } else { (self.c_ko as f64 - self.pi[i]).min(0.0) };
+            let options = self.by_request[i].iter().filter(|&&k| self.open(k)).count() + usize::from(!self.must[i]);
             if options == 0 {
                 return;
             }
-            if branch.is_none_or(|(_, k)| options < k) {
-                branch = Some((r, options));
+            if branch.is_none_or(|(_, n)| options < n) {
+                branch = Some((i, options));
             }
         }
-        bound += self.vehicles.iter().filter(|&&v| self.v_free[v]).map(|&v| self.v_min[v]).sum::<f64>();
-        if bound > (self.best - 1) as f64 + self.slack {
+        bound += (0..self.v_free.len()).filter(|&j| self.v_free[j]).map(|j| self.v_min[j]).sum::<f64>();
+        if bound - self.slack > (self.best - 1) as f64 {
             return;
         }
-        let Some((r, _)) = branch else {
-            // Every request decided: a selection better than the best.
-            self.best = cost;
-            self.best_chosen.clone_from(&self.chosen);
+        let Some((i, _)) = branch else {
+            // Every request decided: a selection, kept when better than the best.
+            if cost < self.best {
+                self.best = cost;
+                self.best_chosen = Some(self.chosen.clone());
+            }
             return;
         };
-        // Children by reduced cost: the edges covering r, and ignoring r (reduced cost c_ko − π_r).
-        let ignore_rc = self.c_ko as f64 - self.pi[r];
-        let mut ignored_tried = self.p.must[r];
-        let list = std::mem::take(&mut self.by_request[r]);
-        for &e in &list {
-            if !ignored_tried && ignore_rc < self.rc[e] {
+        // Children by reduced cost: the items covering i, and ignoring i (reduced cost c_ko − π_i).
+        let ignore_rc = self.c_ko as f64 - self.pi[i];
+        let mut ignored_tried = self.must[i];
+        let list = std::mem::take(&mut self.by_request[i]);
+        for &k in &list {
+            if !ignored_tried && ignore_rc < self.items[k].rc {
                 ignored_tried = true;
-                self.ignore(r, cost);
+                self.ignore(i, cost);
             }
-            if !self.open(e) {
-                continue;
+            if self.open(k) {
+                self.take(k, cost);
             }
-            self.take(e, cost);
         }
         if !ignored_tried {
-            self.ignore(r, cost);
+            self.ignore(i, cost);
         }
-        self.by_request[r] = list;
+        self.by_request[i] = list;
     }
 
-    fn take(&mut self, e: usize, cost: i64) {
-        let t = &self.p.edges[e];
-        self.v_free[t.vehicle] = false;
-        t.requests.iter().for_each(|&q| self.r_free[q] = false);
-        self.chosen.push(e);
-        self.dfs(cost + t.cost);
+    fn take(&mut self, k: usize, cost: i64) {
+        let (vehicle, c) = (self.items[k].vehicle, self.items[k].cost);
+        self.v_free[vehicle] = false;
+        self.items[k].requests.iter().for_each(|&i| self.r_free[i] = false);
+        self.chosen.push(k);
+        self.dfs(cost.saturating_add(c));
         self.chosen.pop();
-        self.v_free[t.vehicle] = true;
-        t.requests.iter().for_each(|&q| self.r_free[q] = true);
+        self.v_free[vehicle] = true;
+        for q in 0..self.items[k].requests.len() {
+            let i = self.items[k].requests[q];
+            self.r_free[i] = true;
+        }
     }
 
-    fn ignore(&mut self, r: usize, cost: i64) {
-        self.r_free[r] = false;
-        self.dfs(cost + self.c_ko);
-        self.r_free[r] = true;
+    fn ignore(&mut self, i: usize, cost: i64) {
+        self.r_free[i] = false;
+        self.dfs(cost.saturating_add(self.c_ko));
+        self.r_free[i] = true;
     }
 }

@@ -14,9 +14,10 @@
 //! ILP over the other edges and the incumbent's has the part's optimum.
 //!
 //! `π` is the LP relaxation's dual, found by column generation: clarabel solves the LP over a small set
-//! of edges (the start's, and each vehicle's cheapest of each size), every edge of the part is priced
-//! against its duals, and each vehicle's most negative edges join, until none prices out. The bound
-//! needs no convergence: it holds for whatever `π` the last round gave.
+//! of edges (the start's, and each vehicle's most promising under multipliers warmed by a few
+//! subgradient steps), every edge of the part is priced against its duals, and each vehicle's most
+//! negative edges join, until none prices out. The bound needs no convergence: it holds for whatever
+//! `π` the last round gave.
 
 use super::ilp::{part_model, Part, TripProblem};
 use ridematch_solvers::lp::{solve_lp_clarabel, LpStatus, VarSpec};
@@ -42,14 +43,25 @@ pub(super) struct Bound {
     pub pi: Vec<f64>,
     /// `L(π)`.
     pub lower: f64,
+    /// A bound on the rounding error of `lower` and of any penalty: `1e-9 · (Σ_r |π_r| + |L(π)| + 1)`.
+    pub slack: f64,
     /// Rounds of column generation run.
     pub rounds: usize,
 }
 
+impl Bound {
+    /// Whether `L(π)`, less its rounding slack, proves that no selection is worth `upper − 1` or less
+    /// (never when the slack reaches 1/2: the integer step could not be trusted).
+    pub fn proves(&self, upper: i64) -> bool {
+        self.slack < 0.5 && self.lower - self.slack > (upper - 1) as f64
+    }
+}
+
 /// The Lagrangian bound of `part`, starting the restricted LP from `start` (a feasible selection of
-/// the part) and each vehicle's cheapest edge of each size, until no edge prices out, [`MAX_ROUNDS`],
-/// or `deadline`; when a restricted LP does not solve (time, convergence), the previous round's bound,
-/// and `None` when that was the first.
+/// the part) and each vehicle's [`INITIAL_PER_VEHICLE`] edges of lowest reduced cost under the
+/// subgradient's multipliers, until no edge prices out, [`MAX_ROUNDS`], or `deadline`; when a
+/// restricted LP does not solve (time, convergence, non-finite duals), the previous round's bound, and
+/// `None` when that was the first.
 pub(super) fn lagrangian_bound(
     p: &TripProblem,
     part: &Part,
@@ -97,6 +109,9 @@ pub(super) fn lagrangian_bound(
         for (i, &r) in part.requests.iter().enumerate() {
             pi[r] = lp.duals[nv + i];
         }
+        if !lp.duals.iter().all(|y| y.is_finite()) {
+            return last;
+        }
         // Pricing: each vehicle's most negative LP reduced costs c − Σπ − μ_v among edges not yet in.
         let mut joining: Vec<Vec<(f64, usize)>> = vec![Vec::new(); p.vehicles];
         for &e in &part.edges {
@@ -118,8 +133,12 @@ pub(super) fn lagrangian_bound(
             }
         }
         let lower = lagrangian_value(p, part, c_ko, &pi);
+        if !lower.is_finite() {
+            return last;
+        }
+        let slack = 1e-9 * (part.requests.iter().map(|&r| pi[r].abs()).sum::<f64>() + lower.abs() + 1.0);
         let x = lp.x[..lp_part.edges.len()].to_vec();
-        let bound = Bound { columns: lp_part.edges, x, pi, lower, rounds };
+        let bound = Bound { columns: lp_part.edges, x, pi, lower, slack, rounds };
         let out_of_time = deadline.is_some_and(|d| Instant::now() >= d);
         if joined == 0 || rounds >= MAX_ROUNDS || out_of_time {
             return Some(bound);
@@ -217,9 +236,8 @@ pub(super) fn lagrangian_value(p: &TripProblem, part: &Part, c_ko: i64, pi: &[f6
 /// least `L(π) + pen > upper − 1`), plus `incumbent`'s; ascending.
 pub(super) fn kept_edges(p: &TripProblem, part: &Part, bound: &Bound, upper: i64, incumbent: &[usize]) -> Vec<usize> {
     let best = vehicle_minima(p, part, &bound.pi);
-    // Rounding slack: the sums are of a few terms up to |c_ko|, computed in f64.
-    let slack = 1e-9 * (bound.lower.abs() + upper.unsigned_abs() as f64 + 1.0) + 1e-6;
-    let room = (upper - 1) as f64 - bound.lower + slack;
+    // A larger slack only keeps more edges.
+    let room = (upper - 1) as f64 - bound.lower + bound.slack + 1e-9 * upper.unsigned_abs() as f64;
     let mut kept: Vec<usize> = part
         .edges
         .iter()

@@ -221,7 +221,7 @@ pub fn solve_trips_with(p: &TripProblem, time_limit_s: Option<f64>, fixing: Fixi
         let c_ko = p.c_ko.unwrap_or_else(|| safe_penalty(p, &part));
         let part_start: Vec<usize> = start.iter().copied().filter(|e| part.edges.binary_search(e).is_ok()).collect();
         let start_value = value(p, &part, &part_start, c_ko);
-        let solved = if part.vehicles.len() == 1 {
+        let solved = if part.vehicles.len() <= 1 {
             Solved::Enumerated(enumerate_one(p, &part, c_ko))
         } else if deadline.is_some_and(|d| Instant::now() >= d) {
             Solved::AtStart
@@ -323,11 +323,10 @@ fn by_fixing(
     stats.edges += part.edges.len();
     stats.lp_columns += bound.columns.len();
     stats.rounds += bound.rounds;
-    let proven_by_bound = |value: i64| bound.lower > (value - 1) as f64 + 1e-6;
     if let Some(x) = round_lp(p, part, &bound).filter(|x| value(p, part, x, c_ko) < incumbent.value) {
         incumbent = Incumbent { value: value(p, part, &x, c_ko), chosen: x };
     }
-    if proven_by_bound(incumbent.value) {
+    if bound.proves(incumbent.value) {
         return Ok(Solved::Optimal(incumbent.chosen));
     }
     let columns =
@@ -336,7 +335,7 @@ fn by_fixing(
     if let Some(x) = found.filter(|x| value(p, part, x, c_ko) < incumbent.value) {
         incumbent = Incumbent { value: value(p, part, &x, c_ko), chosen: x };
     }
-    if proven_by_bound(incumbent.value) {
+    if bound.proves(incumbent.value) {
         return Ok(Solved::Optimal(incumbent.chosen));
     }
     let kept = kept_edges(p, part, &bound, incumbent.value, &incumbent.chosen);
@@ -354,7 +353,7 @@ fn by_fixing(
             continue;
         }
         let upper = value(p, &comp, &start, c_ko);
-        let searched = branch_and_bound(p, &comp, c_ko, &bound.pi, &comp.edges, &start, upper, deadline);
+        let searched = branch_and_bound(p, &comp, c_ko, &bound, &comp.edges, &start, upper, deadline);
         stats.nodes += searched.nodes;
         if searched.complete {
             chosen.extend(searched.chosen);
@@ -371,8 +370,8 @@ fn by_fixing(
                 proven &= status == IlpStatus::Optimal;
                 chosen.extend(x);
             }
-            (_, status) => {
-                proven &= status == IlpStatus::Optimal;
+            _ => {
+                proven = false;
                 chosen.extend(searched.chosen);
             }
         }
@@ -475,7 +474,7 @@ fn covers_must(p: &TripProblem, chosen: &[usize]) -> bool {
     p.must.iter().zip(&served).all(|(&m, &s)| !m || s)
 }
 
-/// A part with one vehicle: the best single edge (or none) that serves every must-serve request.
+/// A part with at most one vehicle: the best single edge (or none) that serves every must-serve request.
 fn enumerate_one(p: &TripProblem, part: &Part, c_ko: i64) -> Vec<usize> {
     let must: Vec<usize> = part.requests.iter().copied().filter(|&r| p.must[r]).collect();
     let feasible = |e: &usize| must.iter().all(|r| p.edges[*e].requests.contains(r));

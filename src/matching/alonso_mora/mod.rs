@@ -77,6 +77,10 @@ impl Default for AlonsoMoraConfig {
     }
 }
 
+/// The largest `c_ko` accepted: objectives stay exact in `f64` (below 2^53) for any batch of up to a
+/// million requests, and sums of penalties cannot overflow.
+pub const MAX_C_KO: i64 = 1_000_000_000;
+
 /// The settings keys Alonso-Mora reads.
 pub const SETTINGS: [&str; 11] = [
     "cost",
@@ -142,8 +146,8 @@ impl AlonsoMoraConfig {
             None => {}
             Some("auto") => c.c_ko = None,
             Some(_) => match s.number::<i64>("c_ko", 0)? {
-                k if k >= 1 => c.c_ko = Some(k),
-                _ => return Err(Error::invalid("--set c_ko", "must be a positive integer (or auto)")),
+                k if (1..=MAX_C_KO).contains(&k) => c.c_ko = Some(k),
+                _ => return Err(Error::invalid("--set c_ko", "must be an integer from 1 to 10^9 (or auto)")),
             },
         }
         c.rebalancing = s.choice("rebalancing", &["off", "on"], if c.rebalancing { "on" } else { "off" })? == "on";

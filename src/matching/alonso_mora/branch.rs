@@ -15,7 +15,7 @@
 //! reduced cost first; it is exact when it finishes, and stops at a node limit or a deadline otherwise.
 
 use super::fixing::{reduced_cost, Bound};
-use super::ilp::{Part, TripProblem};
+use super::ilp::{pack, Part, TripProblem};
 use std::time::Instant;
 
 /// Nodes the search may expand before it gives up (then the backend ILP takes over).
@@ -28,18 +28,7 @@ pub(super) fn round_lp(p: &TripProblem, part: &Part, bound: &Bound) -> Option<Ve
     let mut order: Vec<(f64, f64, usize)> =
         bound.columns.iter().zip(&bound.x).map(|(&e, &x)| (-x, reduced_cost(p, e, &bound.pi), e)).collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-    let mut v_used = vec![false; p.vehicles];
-    let mut r_used = vec![false; p.must.len()];
-    let mut chosen = Vec::new();
-    for (_, _, e) in order {
-        let t = &p.edges[e];
-        if !v_used[t.vehicle] && t.requests.iter().all(|&r| !r_used[r]) {
-            v_used[t.vehicle] = true;
-            t.requests.iter().for_each(|&r| r_used[r] = true);
-            chosen.push(e);
-        }
-    }
-    chosen.sort_unstable();
+    let (chosen, r_used) = pack(p, Vec::new(), order.into_iter().map(|(_, _, e)| e));
     part.requests.iter().all(|&r| !p.must[r] || r_used[r]).then_some(chosen)
 }
 

@@ -117,30 +117,37 @@ pub fn greedy(p: &TripProblem) -> (Vec<usize>, bool) {
         (!oversized, std::cmp::Reverse(t.requests.len()), t.cost, t.vehicle, &t.requests)
     };
     order.sort_unstable_by(|&a, &b| key(a).cmp(&key(b)).then(a.cmp(&b)));
-    let fill = |mut chosen: Vec<usize>| {
-        let mut v_used = vec![false; p.vehicles];
-        let mut r_used = vec![false; p.must.len()];
-        for &e in &chosen {
-            v_used[p.edges[e].vehicle] = true;
-            p.edges[e].requests.iter().for_each(|&r| r_used[r] = true);
-        }
-        for &e in &order {
-            let t = &p.edges[e];
-            if !v_used[t.vehicle] && t.requests.iter().all(|&r| !r_used[r]) {
-                v_used[t.vehicle] = true;
-                t.requests.iter().for_each(|&r| r_used[r] = true);
-                chosen.push(e);
-            }
-        }
-        chosen.sort_unstable();
-        (chosen, r_used)
-    };
-    let (chosen, served) = fill(Vec::new());
+    let (chosen, served) = pack(p, Vec::new(), order.iter().copied());
     if p.must.iter().zip(&served).all(|(&m, &s)| !m || s) {
         return (chosen, false);
     }
     let status_quo: Vec<usize> = (0..p.edges.len()).filter(|&e| p.edges[e].status_quo).collect();
-    (fill(status_quo).0, true)
+    (pack(p, status_quo, order.iter().copied()).0, true)
+}
+
+/// `chosen` (a selection), then each edge of `order` whose vehicle and requests are still free: the
+/// selection, ascending, and which requests it serves.
+pub(super) fn pack(
+    p: &TripProblem,
+    mut chosen: Vec<usize>,
+    order: impl Iterator<Item = usize>,
+) -> (Vec<usize>, Vec<bool>) {
+    let mut v_used = vec![false; p.vehicles];
+    let mut r_used = vec![false; p.must.len()];
+    for &e in &chosen {
+        v_used[p.edges[e].vehicle] = true;
+        p.edges[e].requests.iter().for_each(|&r| r_used[r] = true);
+    }
+    for e in order {
+        let t = &p.edges[e];
+        if !v_used[t.vehicle] && t.requests.iter().all(|&r| !r_used[r]) {
+            v_used[t.vehicle] = true;
+            t.requests.iter().for_each(|&r| r_used[r] = true);
+            chosen.push(e);
+        }
+    }
+    chosen.sort_unstable();
+    (chosen, r_used)
 }
 
 /// How a part of the ILP with more than one vehicle is solved.

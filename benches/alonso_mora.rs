@@ -2,7 +2,7 @@
 //! and city scale (`grid:60x60`, 3000 vehicles, 300 requests), capacity 4 and 10, default settings
 //! (RV cap 30, 0.2 s RTV budget per vehicle, 20 s ILP limit), with the trips enumerated, the budget
 //! cuts and the time of each phase printed once per case; and the paper-scale capacity-4 case again
-//! with a 0.3 ms RTV budget per vehicle (the anytime setting that fits 200 ms per update; the whole
+//! with a 0.2 ms RTV budget per vehicle (the anytime setting that fits 200 ms per update; the whole
 //! trade-off is `benches/alonso_mora_budgets.py`). The ILP backend is the build's (`--features highs`
 //! for HiGHS).
 
@@ -38,10 +38,10 @@ fn report(name: &str, am: &AlonsoMora, inst: &Instance) {
 fn cases(c: &mut Criterion) {
     let mut g = c.benchmark_group("alonso_mora");
     g.sample_size(10);
-    let anytime = AlonsoMoraConfig { rtv_time_budget_s: Some(0.0003), ..AlonsoMoraConfig::default() };
+    let anytime = AlonsoMoraConfig { rtv_time_budget_s: Some(0.0002), ..AlonsoMoraConfig::default() };
     for (name, config, inst) in [
         ("paper/capacity=4", AlonsoMoraConfig::default(), common::paper(4)),
-        ("paper/capacity=4/rtv_time_budget_s=0.0003", anytime, common::paper(4)),
+        ("paper/capacity=4/rtv_time_budget_s=0.0002", anytime, common::paper(4)),
         ("paper/capacity=10", AlonsoMoraConfig::default(), common::paper(10)),
         ("city/capacity=4", AlonsoMoraConfig::default(), common::city(4)),
         ("city/capacity=10", AlonsoMoraConfig::default(), common::city(10)),

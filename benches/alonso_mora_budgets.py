@@ -2,9 +2,10 @@
 """Alonso-Mora's anytime trade-off at paper scale: per-update time and cost against the per-vehicle RTV
 budget (`rtv_time_budget_s`), medians of repeated CLI runs on one generated batch, all in one run.
 
-    python3 benches/alonso_mora_budgets.py [--repeats 5] [--capacity 4] [--budgets 0.2,0.002,...]
+    python3 benches/alonso_mora_budgets.py [--repeats 5] [--capacity 4] [--budgets 0.2,0.002,...] [--bin PATH]
 
-Builds nothing: it calls `target/release/ridematch` (run `cargo build --release` first). The batch is
+Builds nothing: it calls `target/release/ridematch` (run `cargo build --release` first), or `--bin`
+(for example a `--features highs` build). The batch is
 the benchmark's paper-scale case (`downtown`, 290 vehicles, half en route, 46 new requests, seed 11).
 """
 import argparse
@@ -26,11 +27,14 @@ def run(args):
 
 
 def main():
+    global BIN
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--capacity", type=int, default=4)
     ap.add_argument("--budgets", default="0.2,0.01,0.002,0.001,0.0005,0.0003,0.0002")
+    ap.add_argument("--bin", default=None, help="the ridematch binary (default: target/release/ridematch)")
     a = ap.parse_args()
+    BIN = a.bin or BIN
     if not os.path.exists(BIN):
         sys.exit(f"{BIN} is missing: run `cargo build --release` first")
     with tempfile.TemporaryDirectory() as tmp:

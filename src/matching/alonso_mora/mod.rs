@@ -77,9 +77,11 @@ impl Default for AlonsoMoraConfig {
     }
 }
 
-/// The largest `c_ko` accepted: objectives stay exact in `f64` (below 2^53) for any batch of up to a
-/// million requests, and sums of penalties cannot overflow.
-pub const MAX_C_KO: i64 = 1_000_000_000;
+/// The largest `c_ko` accepted. Larger penalties exceed the ILP backends' tolerances: at `c_ko ≈ 10^9`
+/// microlp returned, on a 3-vehicle, 4-request problem, a selection one second worse than the optimum
+/// as optimal, so the result could not be proven (found by `trip_ilp_is_optimal` at the old cap of 10^9;
+/// its seed is saved in tests/alonso_mora.proptest-regressions).
+pub const MAX_C_KO: i64 = 1_000_000;
 
 /// The settings keys Alonso-Mora reads.
 pub const SETTINGS: [&str; 11] = [
@@ -147,7 +149,7 @@ impl AlonsoMoraConfig {
             Some("auto") => c.c_ko = None,
             Some(_) => match s.number::<i64>("c_ko", 0)? {
                 k if (1..=MAX_C_KO).contains(&k) => c.c_ko = Some(k),
-                _ => return Err(Error::invalid("--set c_ko", "must be an integer from 1 to 10^9 (or auto)")),
+                _ => return Err(Error::invalid("--set c_ko", "must be an integer from 1 to 10^6 (or auto)")),
             },
         }
         c.rebalancing = s.choice("rebalancing", &["off", "on"], if c.rebalancing { "on" } else { "off" })? == "on";

@@ -17,8 +17,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ridematch::generate::{generate_batch, BatchConfig};
 use ridematch::matching::alonso_mora::{
-    greedy, solve_trips, solve_trips_with, trip_graph, trip_problem, AlonsoMora, AlonsoMoraConfig, Fixing, TripEdge,
-    TripProblem, MAX_C_KO,
+    greedy, solve_trips, solve_trips_with, trip_graph, trip_problem, AlonsoMora, AlonsoMoraConfig, Fixing, Selection,
+    TripEdge, TripProblem, MAX_C_KO,
 };
 use ridematch::matching::exact::{Exact, ExactConfig};
 use ridematch::matching::{solve, Matcher};
@@ -416,19 +416,35 @@ proptest! {
 
     /// Reduced-cost fixing is exact on the trip ILPs of generated downtown batches (hundreds to
     /// thousands of edges, half the fleet en route): the same proven optimum as the ILP over every edge,
-    /// its LP converging every time, and fewer edges left for the final ILP than the part has.
+    /// its LP converging every time.
     #[test]
     fn fixing_keeps_the_optimum(seed in any::<u64>(), vehicles in 8usize..20, requests in 10usize..30, capacity in 2u32..5) {
-        let net = downtown_net();
-        let cfg = BatchConfig { vehicles, requests, capacity, enroute: 0.5, seed, ..BatchConfig::default() };
-        let inst = generate_batch(&net.spec, &net.oracle, &net.gravity, &cfg).unwrap();
-        let am = AlonsoMoraConfig { rtv_time_budget_s: None, ..AlonsoMoraConfig::default() };
-        let p = trip_problem(&inst, &am, &trip_graph(&inst, &am).unwrap());
-        let off = solve_trips_with(&p, None, Fixing::Off).unwrap();
-        let on = solve_trips_with(&p, None, Fixing::On).unwrap();
+        let (off, on) = fixing_off_and_on(seed, vehicles, requests, capacity);
         prop_assert!(off.proven_optimal && on.proven_optimal);
         prop_assert_eq!((on.objective, on.served, on.cost), (off.objective, off.served, off.cost));
         prop_assert_eq!(on.fixing.lp_failed, 0);
-        prop_assert!(on.fixing.kept < on.fixing.edges || on.fixing.edges == 0);
     }
+}
+
+/// A generated downtown batch's trip ILP solved over every edge and with reduced-cost fixing.
+fn fixing_off_and_on(seed: u64, vehicles: usize, requests: usize, capacity: u32) -> (Selection, Selection) {
+    let net = downtown_net();
+    let cfg = BatchConfig { vehicles, requests, capacity, enroute: 0.5, seed, ..BatchConfig::default() };
+    let inst = generate_batch(&net.spec, &net.oracle, &net.gravity, &cfg).unwrap();
+    let am = AlonsoMoraConfig { rtv_time_budget_s: None, ..AlonsoMoraConfig::default() };
+    let p = trip_problem(&inst, &am, &trip_graph(&inst, &am).unwrap());
+    (solve_trips_with(&p, None, Fixing::Off).unwrap(), solve_trips_with(&p, None, Fixing::On).unwrap())
+}
+
+/// Fixing does prune: on 10 fixed batches (the property above cannot ask it of every batch, since an
+/// LP gap worth whole penalties keeps every edge), it leaves under a third of the edges in all.
+#[test]
+fn fixing_prunes() {
+    let (mut kept, mut edges) = (0, 0);
+    for seed in 1..=10 {
+        let (_, on) = fixing_off_and_on(seed, 8 + seed as usize, 10 + 2 * seed as usize, 2 + (seed % 3) as u32);
+        kept += on.fixing.kept;
+        edges += on.fixing.edges;
+    }
+    assert!(edges > 0 && 3 * kept < edges, "kept {kept} of {edges} edges");
 }

@@ -15,7 +15,7 @@
 //! reduced cost first; it is exact when it finishes, and stops at a node limit or a deadline otherwise.
 
 use super::fixing::{reduced_cost, Bound};
-use super::ilp::{pack, Part, TripProblem};
+use super::ilp::{expired, pack, Part, TripProblem};
 use std::time::Instant;
 
 /// Nodes the search may expand before it gives up (then the backend ILP takes over).
@@ -148,9 +148,7 @@ impl Node {
             return;
         }
         self.nodes += 1;
-        if self.nodes > NODE_LIMIT
-            || (self.nodes.is_multiple_of(256) && self.deadline.is_some_and(|d| Instant::now() >= d))
-        {
+        if self.nodes > NODE_LIMIT || (self.nodes.is_multiple_of(256) && expired(self.deadline)) {
             self.stopped = true;
             return;
         }

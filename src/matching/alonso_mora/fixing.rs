@@ -19,7 +19,7 @@
 //! negative edges join, until none prices out. The bound needs no convergence: it holds for whatever
 //! `π` the last round gave.
 
-use super::ilp::{part_model, Part, TripProblem};
+use super::ilp::{expired, part_model, Part, TripProblem};
 use ridematch_solvers::lp::{solve_lp_clarabel, LpStatus, VarSpec};
 use std::time::Instant;
 
@@ -139,7 +139,7 @@ pub(super) fn lagrangian_bound(
         let slack = 1e-9 * (part.requests.iter().map(|&r| pi[r].abs()).sum::<f64>() + lower.abs() + 1.0);
         let x = lp.x[..lp_part.edges.len()].to_vec();
         let bound = Bound { columns: lp_part.edges, x, pi, lower, slack, rounds };
-        let out_of_time = deadline.is_some_and(|d| Instant::now() >= d);
+        let out_of_time = expired(deadline);
         if joined == 0 || rounds >= MAX_ROUNDS || out_of_time {
             return Some(bound);
         }

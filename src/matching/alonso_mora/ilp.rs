@@ -230,7 +230,7 @@ pub fn solve_trips_with(p: &TripProblem, time_limit_s: Option<f64>, fixing: Fixi
         let start_value = value(p, &part, &part_start, c_ko);
         let solved = if part.vehicles.len() <= 1 {
             Solved::Enumerated(enumerate_one(p, &part, c_ko))
-        } else if deadline.is_some_and(|d| Instant::now() >= d) {
+        } else if expired(deadline) {
             Solved::AtStart
         } else {
             let on = match fixing {
@@ -242,7 +242,7 @@ pub fn solve_trips_with(p: &TripProblem, time_limit_s: Option<f64>, fixing: Fixi
             if on {
                 by_fixing(p, &part, c_ko, incumbent, deadline, &mut sel.fixing)?
             } else {
-                directly(p, &part, c_ko, incumbent, deadline)?
+                directly(p, &part, c_ko, start_value, deadline)?
             }
         };
         let (chosen, proven) = match solved {
@@ -292,15 +292,9 @@ struct Incumbent {
 }
 
 /// The ILP over every edge of the part, never worse than `incumbent`.
-fn directly(
-    p: &TripProblem,
-    part: &Part,
-    c_ko: i64,
-    incumbent: Incumbent,
-    deadline: Option<Instant>,
-) -> Result<Solved, Error> {
+fn directly(p: &TripProblem, part: &Part, c_ko: i64, upper: i64, deadline: Option<Instant>) -> Result<Solved, Error> {
     let (found, status) = solve_part(p, part, c_ko, remaining(deadline))?;
-    let found = found.filter(|x| value(p, part, x, c_ko) <= incumbent.value);
+    let found = found.filter(|x| value(p, part, x, c_ko) <= upper);
     Ok(match (found, status) {
         (Some(x), IlpStatus::Optimal) => Solved::Optimal(x),
         (found, IlpStatus::TimeLimit) => Solved::TimeLimit(found),
@@ -324,7 +318,7 @@ fn by_fixing(
     let lp_deadline = deadline.map(|d| Instant::now() + d.saturating_duration_since(Instant::now()) / 2);
     let Some(bound) = lagrangian_bound(p, part, c_ko, &incumbent.chosen, lp_deadline) else {
         stats.lp_failed += 1;
-        return directly(p, part, c_ko, incumbent, deadline);
+        return directly(p, part, c_ko, incumbent.value, deadline);
     };
     stats.parts += 1;
     stats.edges += part.edges.len();
@@ -367,14 +361,12 @@ fn by_fixing(
             continue;
         }
         stats.search_stopped += 1;
-        let found = if deadline.is_some_and(|d| Instant::now() >= d) {
-            (None, IlpStatus::TimeLimit)
-        } else {
-            solve_part(p, &comp, c_ko, remaining(deadline))?
-        };
-        match found {
-            (Some(x), status) if value(p, &comp, &x, c_ko) <= searched.value => {
-                proven &= status == IlpStatus::Optimal;
+        let settled =
+            if expired(deadline) { Solved::AtStart } else { directly(p, &comp, c_ko, searched.value, deadline)? };
+        match settled {
+            Solved::Optimal(x) => chosen.extend(x),
+            Solved::TimeLimit(Some(x)) => {
+                proven = false;
                 chosen.extend(x);
             }
             _ => {
@@ -385,6 +377,11 @@ fn by_fixing(
     }
     chosen.sort_unstable();
     Ok(if proven { Solved::Optimal(chosen) } else { Solved::TimeLimit(Some(chosen)) })
+}
+
+/// Whether `deadline` has passed.
+pub(super) fn expired(deadline: Option<Instant>) -> bool {
+    deadline.is_some_and(|d| Instant::now() >= d)
 }
 
 /// Seconds until `deadline`.

@@ -6,7 +6,7 @@
 //! `--set formulation=arc` the matcher solves the compact arc MILP of §3.3 instead
 //! ([`super::exact_arc`], Formulation B), an independent cross-check.
 
-use super::{MatchOutcome, Matcher, Phases, Settings};
+use super::{MatchOutcome, Matcher, Phases, Settings, MAX_COLUMNS, MAX_SECONDS};
 use crate::model::{Instance, RequestId, Seconds, Stop, VehicleId};
 use crate::routing::{best_route, Holding, RouteCost};
 use crate::Error;
@@ -55,7 +55,7 @@ impl ExactConfig {
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
         s.reject_unknown(&["time_limit_s", "max_columns", "formulation", "max_arcs", "committed_reassignable"])?;
         let d = ExactConfig::default();
-        let time_limit_s = s.seconds("time_limit_s", d.time_limit_s)?;
+        let time_limit_s = s.seconds("time_limit_s", d.time_limit_s, MAX_SECONDS)?;
         let formulation = match s.choice("formulation", &["set-packing", "arc"], "set-packing")? {
             "arc" => Formulation::Arc,
             _ => Formulation::SetPacking,
@@ -69,9 +69,9 @@ impl ExactConfig {
         }
         Ok(ExactConfig {
             time_limit_s,
-            max_columns: s.number("max_columns", d.max_columns)?,
+            max_columns: s.number("max_columns", d.max_columns, 1..=MAX_COLUMNS)?,
             formulation,
-            max_arcs: s.number("max_arcs", d.max_arcs)?,
+            max_arcs: s.number("max_arcs", d.max_arcs, 1..=MAX_COLUMNS)?,
             committed_reassignable,
         })
     }

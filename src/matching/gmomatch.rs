@@ -3,7 +3,7 @@
 //! riders), until no request is left or Step 1 finds no feasible link.
 
 use super::step1::{self, ExactRule, Fleet, LinkSpec, Reach};
-use super::{MatchOutcome, Matcher, Phases, Settings};
+use super::{MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXHAUSTIVE_PASSENGERS};
 use crate::model::{Instance, RequestId, Seconds, VehicleId};
 use crate::routing::{merge_cost, merge_tour, Holding, PlanView, RouteCost, SearchStats};
 use crate::Error;
@@ -91,19 +91,6 @@ pub const SETTINGS: [&str; 8] = [
     "max_iterations",
 ];
 
-fn optional_count(settings: &Settings, key: &str) -> Result<Option<usize>, Error> {
-    match settings.get(key) {
-        None | Some("unlimited") => Ok(None),
-        Some(_) => {
-            let k: usize = settings.number(key, 0)?;
-            if k == 0 {
-                return Err(Error::invalid(format!("--set {key}"), "must be at least 1 (or unlimited)"));
-            }
-            Ok(Some(k))
-        }
-    }
-}
-
 impl GmoConfig {
     /// Reads the settings; unknown keys and values are errors.
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
@@ -126,10 +113,14 @@ impl GmoConfig {
                 "count" => Occupancy::Count,
                 _ => Occupancy::Timeline,
             },
-            exhaustive_max_passengers: s.number("exhaustive_max_passengers", d.exhaustive_max_passengers)?,
-            max_candidates: optional_count(s, "max_candidates")?,
+            exhaustive_max_passengers: s.number(
+                "exhaustive_max_passengers",
+                d.exhaustive_max_passengers,
+                0..=MAX_EXHAUSTIVE_PASSENGERS,
+            )?,
+            max_candidates: s.limit("max_candidates", None, MAX_COUNT)?,
             step2: s.choice("step2", &["on", "off"], "on")? == "on",
-            max_iterations: optional_count(s, "max_iterations")?,
+            max_iterations: s.limit("max_iterations", None, MAX_COUNT)?,
         })
     }
 

@@ -14,7 +14,9 @@ pub(crate) mod step1;
 
 pub use step1::{ExactRule, Reach};
 
-pub use settings::Settings;
+pub use settings::{
+    Settings, MAX_COLUMNS, MAX_COUNT, MAX_EXACT_STOPS, MAX_EXHAUSTIVE_PASSENGERS, MAX_ROUNDS, MAX_SECONDS,
+};
 
 use crate::check::solution_from_plans;
 use crate::model::{Instance, NodeId, Solution, Stop, Timing, VehicleId};

@@ -2,6 +2,24 @@
 
 use crate::Error;
 use std::collections::BTreeMap;
+use std::fmt;
+use std::ops::RangeInclusive;
+
+/// The largest count a `--set` limit accepts (candidates, iterations, trips, caps): large enough to
+/// mean "no limit in practice", small enough that no option can ask for unbounded work.
+pub const MAX_COUNT: usize = 10_000_000;
+/// The largest `exhaustive_max_passengers`: exhaustive PathCost over `2(K+1)` stops costs up to
+/// `(2K+2)! / 2^(K+1)` orders per link (113,400 at K = 4; K = 6 took 21.6 s on a 2-vehicle batch).
+pub const MAX_EXHAUSTIVE_PASSENGERS: usize = 4;
+/// The largest `max_exact_stops` (exhaustive routing up to this many stops: 10 stops are 113,400
+/// precedence-valid orders).
+pub const MAX_EXACT_STOPS: usize = 10;
+/// The largest number of Simonetto assignment rounds per update.
+pub const MAX_ROUNDS: usize = 100;
+/// The largest time limit or budget in seconds (one day).
+pub const MAX_SECONDS: f64 = 86_400.0;
+/// The largest column or arc cap of the exact solver.
+pub const MAX_COLUMNS: usize = 10_000_000;
 
 /// Key–value settings, parsed from `key=value` strings. Each matcher reads the keys it knows and
 /// rejects the rest.
@@ -47,40 +65,63 @@ impl Settings {
         }
     }
 
-    /// The value of `key` parsed as `T`, or `default`.
-    pub fn number<T: std::str::FromStr>(&self, key: &str, default: T) -> Result<T, Error> {
+    /// The value of `key` parsed as `T` and within `range`, or `default`. Every numeric setting has a
+    /// documented range, checked here, so that no option can ask for unbounded work.
+    ///
+    /// # Errors
+    /// A value that does not parse or lies outside `range`.
+    pub fn number<T>(&self, key: &str, default: T, range: RangeInclusive<T>) -> Result<T, Error>
+    where
+        T: std::str::FromStr + PartialOrd + fmt::Display + Copy,
+    {
         match self.get(key) {
             None => Ok(default),
             Some(v) => {
-                v.parse().map_err(|_| Error::invalid(format!("--set {key}"), format!("'{v}' is not a valid number")))
-            }
-        }
-    }
-
-    /// The value of `key` as a positive limit (`unlimited` is `None`), or `default`.
-    pub fn limit(&self, key: &str, default: Option<usize>) -> Result<Option<usize>, Error> {
-        match self.get(key) {
-            None => Ok(default),
-            Some("unlimited") => Ok(None),
-            Some(_) => match self.number(key, 0usize)? {
-                0 => Err(Error::invalid(format!("--set {key}"), "must be at least 1 (or unlimited)")),
-                k => Ok(Some(k)),
-            },
-        }
-    }
-
-    /// The value of `key` as a positive number of seconds (`unlimited` is `None`), or `default`.
-    pub fn seconds(&self, key: &str, default: Option<f64>) -> Result<Option<f64>, Error> {
-        match self.get(key) {
-            None => Ok(default),
-            Some("unlimited") => Ok(None),
-            Some(_) => {
-                let t: f64 = self.number(key, 0.0)?;
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(Error::invalid(format!("--set {key}"), "must be a positive number of seconds"));
+                let x: T = v
+                    .parse()
+                    .map_err(|_| Error::invalid(format!("--set {key}"), format!("'{v}' is not a valid number")))?;
+                if range.contains(&x) {
+                    Ok(x)
+                } else {
+                    Err(Error::invalid(
+                        format!("--set {key}"),
+                        format!("'{v}' is out of range (allowed: {} to {})", range.start(), range.end()),
+                    ))
                 }
-                Ok(Some(t))
             }
+        }
+    }
+
+    /// The value of `key` as a limit from 1 to `max` (`unlimited` is `None`), or `default`.
+    ///
+    /// # Errors
+    /// A value that does not parse, is 0, or exceeds `max`.
+    pub fn limit(&self, key: &str, default: Option<usize>, max: usize) -> Result<Option<usize>, Error> {
+        match self.get(key) {
+            None => Ok(default),
+            Some("unlimited") => Ok(None),
+            Some(_) => self.number(key, 1usize, 1..=max).map(Some).map_err(|_| {
+                Error::invalid(format!("--set {key}"), format!("must be a whole number from 1 to {max}, or unlimited"))
+            }),
+        }
+    }
+
+    /// The value of `key` as a positive number of seconds up to `max` (`unlimited` is `None`), or
+    /// `default`.
+    ///
+    /// # Errors
+    /// A value that does not parse, is not positive, or exceeds `max`.
+    pub fn seconds(&self, key: &str, default: Option<f64>, max: f64) -> Result<Option<f64>, Error> {
+        match self.get(key) {
+            None => Ok(default),
+            Some("unlimited") => Ok(None),
+            Some(v) => match v.parse::<f64>() {
+                Ok(t) if t.is_finite() && t > 0.0 && t <= max => Ok(Some(t)),
+                _ => Err(Error::invalid(
+                    format!("--set {key}"),
+                    format!("'{v}' must be a positive number of seconds up to {max}, or unlimited"),
+                )),
+            },
         }
     }
 
@@ -96,6 +137,39 @@ impl Settings {
                     format!("unknown setting (known: {})", known.join(", "))
                 },
             )),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(items: &[&str]) -> Settings {
+        Settings::parse(items).unwrap()
+    }
+
+    #[test]
+    fn numbers_outside_their_range_are_refused() {
+        // Issue 13, defect 3: `exhaustive_max_passengers=8` ran past 30 s on a 2-vehicle batch.
+        let s = set(&["exhaustive_max_passengers=8"]);
+        let e = s.number("exhaustive_max_passengers", 2usize, 0..=MAX_EXHAUSTIVE_PASSENGERS).unwrap_err();
+        assert!(e.to_string().contains("out of range (allowed: 0 to 4)"), "{e}");
+        assert_eq!(set(&["k=4"]).number("k", 2usize, 0..=4).unwrap(), 4);
+        assert_eq!(set(&[]).number("k", 2usize, 0..=4).unwrap(), 2);
+        assert!(set(&["k=-1"]).number("k", 2usize, 0..=4).is_err());
+    }
+
+    #[test]
+    fn limits_and_seconds_have_bounds() {
+        assert_eq!(set(&["k=unlimited"]).limit("k", Some(3), 10).unwrap(), None);
+        assert_eq!(set(&["k=10"]).limit("k", None, 10).unwrap(), Some(10));
+        for bad in ["k=0", "k=11", "k=x"] {
+            assert!(set(&[bad]).limit("k", None, 10).is_err(), "{bad}");
+        }
+        assert_eq!(set(&["t=1.5"]).seconds("t", None, 60.0).unwrap(), Some(1.5));
+        for bad in ["t=0", "t=-1", "t=61", "t=NaN", "t=inf"] {
+            assert!(set(&[bad]).seconds("t", None, 60.0).is_err(), "{bad}");
         }
     }
 }

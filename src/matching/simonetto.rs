@@ -4,7 +4,9 @@
 
 use super::rebalance::rebalance;
 use super::step1::{self, AssignSolver, ExactRule, Fleet, LinkSpec, Reach};
-use super::{MatchOutcome, Matcher, Phases, Settings};
+use super::{
+    MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXACT_STOPS, MAX_EXHAUSTIVE_PASSENGERS, MAX_ROUNDS,
+};
 use crate::model::{Instance, RequestId};
 use crate::routing::{Holding, RouteCost, SearchStats};
 use crate::Error;
@@ -103,8 +105,8 @@ impl SimonettoConfig {
                 _ => Reach::FromAnchor,
             };
         }
-        c.max_candidates = s.limit("max_candidates", c.max_candidates)?;
-        c.max_plan_stops = s.limit("max_plan_stops", c.max_plan_stops)?;
+        c.max_candidates = s.limit("max_candidates", c.max_candidates, MAX_COUNT)?;
+        c.max_plan_stops = s.limit("max_plan_stops", c.max_plan_stops, MAX_COUNT)?;
         match (s.get("max_exact_stops"), s.get("exhaustive_max_passengers")) {
             (Some(_), Some(_)) => {
                 return Err(Error::invalid(
@@ -112,14 +114,17 @@ impl SimonettoConfig {
                     "give either max_exact_stops or exhaustive_max_passengers, not both",
                 ))
             }
-            (Some(_), None) => c.exact = ExactRule::Stops(s.number("max_exact_stops", 8)?),
-            (None, Some(_)) => c.exact = ExactRule::Passengers(s.number("exhaustive_max_passengers", 2)?),
+            (Some(_), None) => c.exact = ExactRule::Stops(s.number("max_exact_stops", 8, 0..=MAX_EXACT_STOPS)?),
+            (None, Some(_)) => {
+                c.exact =
+                    ExactRule::Passengers(s.number("exhaustive_max_passengers", 2, 0..=MAX_EXHAUSTIVE_PASSENGERS)?)
+            }
             (None, None) => {}
         }
         if s.get("occupancy").is_some() {
             c.seat_count = s.choice("occupancy", &["timeline", "count"], "timeline")? == "count";
         }
-        c.rounds = s.number("rounds", c.rounds)?;
+        c.rounds = s.number("rounds", c.rounds, 1..=MAX_ROUNDS)?;
         if c.rounds == 0 {
             return Err(Error::invalid("--set rounds", "must be at least 1"));
         }

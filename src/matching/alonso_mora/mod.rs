@@ -18,7 +18,7 @@ pub use ilp::{
 };
 
 use super::rebalance::rebalance;
-use super::{MatchOutcome, Matcher, Settings};
+use super::{MatchOutcome, Matcher, Settings, MAX_COUNT, MAX_EXACT_STOPS, MAX_SECONDS};
 use crate::model::{Instance, RequestId, Seconds, Stop, VehicleId};
 use crate::routing::{Holding, RouteCost};
 use crate::Error;
@@ -134,23 +134,21 @@ impl AlonsoMoraConfig {
                 _ => RouteCost::Delay,
             };
         }
-        c.rv_max_vehicles_per_request = s.limit("rv_max_vehicles_per_request", c.rv_max_vehicles_per_request)?;
+        c.rv_max_vehicles_per_request =
+            s.limit("rv_max_vehicles_per_request", c.rv_max_vehicles_per_request, MAX_COUNT)?;
         if s.get("max_trip_size") == Some("capacity") {
             (c.trip_size_by_capacity, c.max_trip_size) = (true, None);
         } else if s.get("max_trip_size").is_some() {
-            (c.trip_size_by_capacity, c.max_trip_size) = (false, s.limit("max_trip_size", None)?);
+            (c.trip_size_by_capacity, c.max_trip_size) = (false, s.limit("max_trip_size", None, MAX_COUNT)?);
         }
-        c.max_exact_stops = s.number("max_exact_stops", c.max_exact_stops)?;
-        c.rtv_time_budget_s = s.seconds("rtv_time_budget_s", c.rtv_time_budget_s)?;
-        c.max_trips_per_vehicle = s.limit("max_trips_per_vehicle", c.max_trips_per_vehicle)?;
-        c.ilp_time_limit_s = s.seconds("ilp_time_limit_s", c.ilp_time_limit_s)?;
+        c.max_exact_stops = s.number("max_exact_stops", c.max_exact_stops, 0..=MAX_EXACT_STOPS)?;
+        c.rtv_time_budget_s = s.seconds("rtv_time_budget_s", c.rtv_time_budget_s, MAX_SECONDS)?;
+        c.max_trips_per_vehicle = s.limit("max_trips_per_vehicle", c.max_trips_per_vehicle, MAX_COUNT)?;
+        c.ilp_time_limit_s = s.seconds("ilp_time_limit_s", c.ilp_time_limit_s, MAX_SECONDS)?;
         match s.get("c_ko") {
             None => {}
             Some("auto") => c.c_ko = None,
-            Some(_) => match s.number::<i64>("c_ko", 0)? {
-                k if (1..=MAX_C_KO).contains(&k) => c.c_ko = Some(k),
-                _ => return Err(Error::invalid("--set c_ko", "must be an integer from 1 to 10^6 (or auto)")),
-            },
+            Some(_) => c.c_ko = Some(s.number::<i64>("c_ko", 1, 1..=MAX_C_KO)?),
         }
         c.rebalancing = s.choice("rebalancing", &["off", "on"], if c.rebalancing { "on" } else { "off" })? == "on";
         if s.get("ilp_fixing").is_some() {

@@ -4,8 +4,10 @@
 //! decisions every few seconds on a congested city network. Its centre is GMOMatch (Meshkani & Farooq);
 //! around it stand baselines, exact optima and an independent schedule checker.
 //!
-//! The layers: [`model`] (validated, immutable batch instances and solutions), [`network`] (road
-//! graphs, the travel-time oracle, generators, importers), [`routing`] (the one schedule checker),
+//! The layers, each importing only those before it: [`ids`] and [`units`]; [`network`] (road graphs, the
+//! travel-time oracle, generators, importers); [`model`] (requests, vehicles, stops, batch instances and
+//! solutions); [`routing`] (the one schedule checker, PathCost); [`batch`] (validation of an instance);
+//! then [`matching`] (the matchers),
 //! [`check`] (the independent solution checker), [`generate`] (seeded instance generators), [`study`]
 //! (studies on generated instances, e.g. the TU study) and [`io`].
 //! Algorithms never read files or print.
@@ -31,9 +33,11 @@
 //! assert_eq!(sol.served_count, 0);
 //! ```
 
+pub mod batch;
 pub mod check;
 mod error;
 pub mod generate;
+pub mod ids;
 pub mod io;
 pub mod matching;
 pub mod model;
@@ -41,5 +45,6 @@ pub mod network;
 pub mod report;
 pub mod routing;
 pub mod study;
+pub mod units;
 
 pub use error::Error;

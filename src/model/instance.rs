@@ -1,11 +1,9 @@
 //! Batch instances: the file form ([`InstanceFile`]) and the validated form ([`Instance`]).
 
-use super::ids::{RequestId, VehicleId};
 use super::request::{Request, StopKind, Vehicle};
-use super::units::{Seconds, MAX_ABS_TIME};
+use crate::ids::{NodeId, RequestId, VehicleId};
 use crate::network::TravelTimes;
-use crate::routing::schedule;
-use crate::Error;
+use crate::units::Seconds;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -60,11 +58,13 @@ impl InstanceFile {
 
 /// A validated batch instance with its travel-time oracle.
 ///
-/// Built by [`Instance::new`], which rejects (naming the id and the value): a wrong format or version;
+/// Built by [`Instance::new`] (the validation lives in [`crate::batch`], above the schedule checker it
+/// uses, so that this module depends only on ids, units and the network), which rejects (naming the id and the value): a wrong format or version;
 /// ids that are not dense; unknown nodes; `q_r < e_r`; `l_r < e_r + H_r`; a destination unreachable
 /// from its origin; `pax = 0`; capacity 0; an onboard load over capacity; a request held by two vehicles
 /// or twice; an anchor time before `now`; an existing plan that is infeasible or does not serve exactly
-/// the vehicle's onboard and assigned requests; times beyond ±[`MAX_ABS_TIME`]; a negative dwell.
+/// the vehicle's onboard and assigned requests; times beyond ±[`crate::units::MAX_ABS_TIME`]; a negative
+/// dwell.
 #[derive(Clone, Debug)]
 pub struct Instance {
     file: InstanceFile,
@@ -76,136 +76,17 @@ pub struct Instance {
 }
 
 impl Instance {
-    /// Validates `file` against the network of `oracle`.
-    ///
-    /// # Errors
-    /// [`Error::Many`] (or a single [`Error::Invalid`]) listing every problem found.
-    pub fn new(file: InstanceFile, oracle: Arc<TravelTimes>) -> Result<Self, Error> {
-        let mut problems = Vec::new();
-        let mut bad = |field: String, msg: String| problems.push(Error::invalid(field, msg));
-        if file.format != INSTANCE_FORMAT {
-            bad("format".into(), format!("expected '{INSTANCE_FORMAT}', found '{}'", file.format));
-        }
-        if file.version != INSTANCE_VERSION {
-            bad("version".into(), format!("this build reads version {INSTANCE_VERSION}, found {}", file.version));
-        }
-        let time_ok = |t: Seconds| (-MAX_ABS_TIME..=MAX_ABS_TIME).contains(&t);
-        if !time_ok(file.now) {
-            bad("now".into(), format!("{} is beyond ±{MAX_ABS_TIME} s", file.now));
-        }
-        if !(0..=86_400).contains(&file.dwell_s) {
-            bad("dwell_s".into(), format!("{} s must be between 0 and 86400", file.dwell_s));
-        }
-        let n_nodes = oracle.node_count();
-        let mut direct = vec![0; file.requests.len()];
-        for (i, r) in file.requests.iter().enumerate() {
-            let who = format!("requests[{i}] ({})", r.id);
-            if r.id.index() != i {
-                bad(who.clone(), format!("id {} must equal its position {i} (ids are dense)", r.id.0));
-            }
-            for (name, t) in [
-                ("request_time", r.request_time),
-                ("earliest_departure", r.earliest_departure),
-                ("latest_departure", r.latest_departure),
-                ("latest_arrival", r.latest_arrival),
-            ] {
-                if !time_ok(t) {
-                    bad(format!("{who}.{name}"), format!("{t} is beyond ±{MAX_ABS_TIME} s"));
-                }
-            }
-            if r.pax == 0 {
-                bad(format!("{who}.pax"), "must be at least 1".into());
-            }
-            let mut nodes_ok = true;
-            for (name, n) in [("origin", r.origin), ("destination", r.destination)] {
-                if n.index() >= n_nodes {
-                    bad(format!("{who}.{name}"), format!("unknown node {} (the network has {n_nodes} nodes)", n.0));
-                    nodes_ok = false;
-                }
-            }
-            if r.latest_departure < r.earliest_departure {
-                bad(
-                    format!("{who}.latest_departure"),
-                    format!("q_r = {} is before e_r = {}", r.latest_departure, r.earliest_departure),
-                );
-            }
-            if nodes_ok {
-                match oracle.tt(r.origin, r.destination) {
-                    None => bad(
-                        format!("{who}.destination"),
-                        format!("cannot be served: node {} is unreachable from origin {}", r.destination.0, r.origin.0),
-                    ),
-                    Some(h) => {
-                        direct[i] = h;
-                        if r.latest_arrival < r.earliest_departure.saturating_add(h) {
-                            bad(
-                                format!("{who}.latest_arrival"),
-                                format!(
-                                    "l_r = {} is before e_r + H_r = {} + {h} = {}",
-                                    r.latest_arrival,
-                                    r.earliest_departure,
-                                    r.earliest_departure.saturating_add(h)
-                                ),
-                            );
-                        }
-                    }
-                }
-            }
-        }
-        let mut holder: Vec<Option<VehicleId>> = vec![None; file.requests.len()];
-        let mut onboard = vec![false; file.requests.len()];
-        for (i, v) in file.vehicles.iter().enumerate() {
-            let who = format!("vehicles[{i}] ({})", v.id);
-            if v.id.index() != i {
-                bad(who.clone(), format!("id {} must equal its position {i} (ids are dense)", v.id.0));
-            }
-            if v.capacity == 0 {
-                bad(format!("{who}.capacity"), "must be at least 1".into());
-            }
-            if v.anchor.index() >= n_nodes {
-                bad(format!("{who}.anchor"), format!("unknown node {} (the network has {n_nodes} nodes)", v.anchor.0));
-            }
-            if !time_ok(v.anchor_time) {
-                bad(format!("{who}.anchor_time"), format!("{} is beyond ±{MAX_ABS_TIME} s", v.anchor_time));
-            } else if v.anchor_time < file.now {
-                bad(format!("{who}.anchor_time"), format!("{} is before now = {}", v.anchor_time, file.now));
-            }
-            let mut load: u64 = 0;
-            for (list, is_onboard) in [(&v.onboard, true), (&v.assigned, false)] {
-                let name = if is_onboard { "onboard" } else { "assigned" };
-                for r in list {
-                    match holder.get_mut(r.index()) {
-                        None => bad(format!("{who}.{name}"), format!("unknown {r}")),
-                        Some(Some(other)) => bad(format!("{who}.{name}"), format!("{r} is already held by {other}")),
-                        Some(h) => {
-                            *h = Some(v.id);
-                            onboard[r.index()] = is_onboard;
-                            if is_onboard {
-                                load += u64::from(file.requests[r.index()].pax);
-                            }
-                        }
-                    }
-                }
-            }
-            if load > u64::from(v.capacity) {
-                bad(format!("{who}.onboard"), format!("{load} passengers on board exceed capacity {}", v.capacity));
-            }
-        }
-        Error::from_problems(problems)?;
-
-        let pool = (0..file.requests.len() as u32).map(RequestId).filter(|r| holder[r.index()].is_none()).collect();
-        let inst = Instance { file, oracle, direct, holder, onboard, pool };
-        // The existing plans, through the one schedule checker.
-        let mut problems = Vec::new();
-        for v in &inst.file.vehicles {
-            if let Err(violations) = schedule::check_plan(&inst, v.id, &v.plan, schedule::Holding::Own) {
-                for violation in violations {
-                    problems.push(Error::invalid(format!("vehicles[{}].plan", v.id.0), violation.to_string()));
-                }
-            }
-        }
-        Error::from_problems(problems)?;
-        Ok(inst)
+    /// The instance from parts checked by [`Instance::new`] (in [`crate::batch`]): the only way to
+    /// build one, so that every `Instance` has been validated.
+    pub(crate) fn from_validated_parts(
+        file: InstanceFile,
+        oracle: Arc<TravelTimes>,
+        direct: Vec<Seconds>,
+        holder: Vec<Option<VehicleId>>,
+        onboard: Vec<bool>,
+        pool: Vec<RequestId>,
+    ) -> Self {
+        Instance { file, oracle, direct, holder, onboard, pool }
     }
 
     /// The file form (for writing back).
@@ -300,7 +181,7 @@ impl Instance {
 
     /// The node of a stop: the origin for a pickup, the destination for a drop-off.
     #[inline]
-    pub fn stop_node(&self, stop: super::request::Stop) -> super::ids::NodeId {
+    pub fn stop_node(&self, stop: super::request::Stop) -> NodeId {
         let r = self.request(stop.request);
         match stop.kind {
             StopKind::Pickup => r.origin,

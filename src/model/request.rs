@@ -1,7 +1,7 @@
 //! Requests, vehicles and stops as the paper defines them (SPEC §1).
 
-use super::ids::{NodeId, RequestId, VehicleId};
-use super::units::Seconds;
+use crate::ids::{NodeId, RequestId, VehicleId};
+use crate::units::Seconds;
 use serde::{Deserialize, Serialize};
 
 /// A ride request `r`: `pax` riders from `O_r` to `D_r`.

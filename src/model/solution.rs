@@ -1,8 +1,8 @@
 //! Solutions as written by `ridematch solve` and read by `ridematch check` (SPEC §8).
 
-use super::ids::{NodeId, RequestId, VehicleId};
 use super::request::StopKind;
-use super::units::Seconds;
+use crate::ids::{NodeId, RequestId, VehicleId};
+use crate::units::Seconds;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 

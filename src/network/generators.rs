@@ -1,7 +1,8 @@
 //! Synthetic networks: `grid:RxC` and the embedded default `downtown`.
 
 use super::graph::{Link, LinkClass, Node, RoadNetwork};
-use crate::model::{NodeId, Seconds};
+use crate::ids::NodeId;
+use crate::units::Seconds;
 
 /// Spacing of `grid:RxC` nodes in metres.
 pub const GRID_SPACING_M: i64 = 200;

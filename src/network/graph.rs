@@ -1,6 +1,7 @@
 //! The road network: a petgraph directed graph of intersections and links.
 
-use crate::model::{Metres, NodeId, Seconds};
+use crate::ids::NodeId;
+use crate::units::{Metres, Seconds};
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
 use petgraph::visit::EdgeRef;
 

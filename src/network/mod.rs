@@ -12,7 +12,7 @@ pub use generators::{downtown, grid, DOWNTOWN_HEIGHT_M, DOWNTOWN_WIDTH_M, GRID_S
 pub use graph::{Link, LinkClass, Node, RoadNetwork};
 pub use oracle::{TravelTimes, MAX_ALL_PAIRS_NODES, UNREACHABLE};
 
-use crate::model::NodeId;
+use crate::ids::NodeId;
 use crate::Error;
 use std::path::PathBuf;
 

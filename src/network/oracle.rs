@@ -1,13 +1,14 @@
 //! The travel-time and distance oracle: all-pairs shortest-path tables.
 
 use super::graph::RoadNetwork;
-use crate::model::{Metres, NodeId, Seconds};
+use crate::ids::NodeId;
+use crate::units::{Metres, Seconds};
 use crate::Error;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 /// The value [`TravelTimes::tt_or_inf`] returns for an unreachable pair: about 36 million years, over
-/// a thousand times any time an instance may hold ([`crate::model::MAX_ABS_TIME`]), so any time-window
+/// a thousand times any time an instance may hold ([`crate::units::MAX_ABS_TIME`]), so any time-window
 /// check fails, yet a sum of thousands of them cannot overflow an `i64`.
 pub const UNREACHABLE: Seconds = 1 << 50;
 

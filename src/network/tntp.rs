@@ -83,7 +83,8 @@
 //! Loading is linear in the size of the files (plus sorting the OD cells).
 
 use super::{Link, LinkClass, Node, OdMatrix, RoadNetwork};
-use crate::model::{round_to_i64, Metres, NodeId, Seconds};
+use crate::ids::NodeId;
+use crate::units::{round_to_i64, Metres, Seconds};
 use crate::Error;
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -1,4 +1,5 @@
-//! Dense identifiers. Every entity lives in a `Vec` and its id is its position there.
+//! Dense identifiers, the lowest layer with [`crate::units`]: every entity lives in a `Vec` and its id is
+//! its position there. [`crate::model`] re-exports them.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;

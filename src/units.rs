@@ -1,4 +1,4 @@
-//! Units. Time is integer seconds and distance integer metres inside the core; floats appear only at I/O,
+//! Units, the lowest layer with [`crate::ids`] ([`crate::model`] re-exports them). Time is integer seconds and distance integer metres inside the core; floats appear only at I/O,
 //! in LP adapters and in metrics. A float read from a file is rounded once, to the nearest integer
 //! (halves away from zero), by [`round_to_i64`].
 

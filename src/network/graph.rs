@@ -126,6 +126,12 @@ impl RoadNetwork {
         &self.graph[EdgeIndex::new(index)]
     }
 
+    /// The start and end node of the link at position `index`.
+    pub fn link_ends(&self, index: usize) -> (NodeId, NodeId) {
+        let (a, b) = self.graph.edge_endpoints(EdgeIndex::new(index)).expect("a link of this network");
+        (NodeId(a.index() as u32), NodeId(b.index() as u32))
+    }
+
     /// Free-flow time of every link, in link order.
     pub fn free_flow_times(&self) -> Vec<Seconds> {
         self.graph.edge_weights().map(|l| l.free_flow_s).collect()

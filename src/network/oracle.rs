@@ -19,18 +19,24 @@ pub const MAX_ALL_PAIRS_NODES: usize = 20_000;
 const NONE: u32 = u32::MAX;
 
 /// Shortest-path travel times `tt(a, b)` and the lengths `dist(a, b)` of those paths, for every ordered
-/// pair of nodes.
+/// pair of nodes, and the paths themselves ([`TravelTimes::path`]): the shortest-path tree of every
+/// source, kept as the last link into each node, from the same Dijkstra pass.
 ///
 /// Paths minimise time, then length (so ties resolve the same way on every run). A node that is not a
 /// through node (a TNTP zone) is never passed through: it can only start or end a path.
 ///
 /// Building costs one Dijkstra per node, `O(n · m log n)`, spread over the available cores; memory is
-/// `8 n²` bytes. The tables are static: a congested state gets a new oracle from new link times.
+/// `12 n²` bytes (time, length and the tree's last link, `u32` each). The tables are static: a congested state gets a new oracle from new link times.
 #[derive(Clone, Debug)]
 pub struct TravelTimes {
     n: usize,
     time: Vec<u32>,
     dist: Vec<u32>,
+    /// `last[a·n + b]`: the link by which the shortest path from `a` enters `b` (`NONE` for `b = a` or
+    /// unreachable); a per-source tree, so walking it back from `b` always ends at `a`.
+    last: Vec<u32>,
+    /// `from[i]`: the start node of link `i`.
+    link_from: Vec<u32>,
     triangle: bool,
 }
 
@@ -62,19 +68,23 @@ impl TravelTimes {
         let csr = Csr::new(net, link_times)?;
         let mut time = vec![NONE; n * n];
         let mut dist = vec![NONE; n * n];
+        let mut last = vec![NONE; n * n];
         let threads = std::thread::available_parallelism().map_or(1, |p| p.get()).min(n.max(1));
         let rows_per = n.div_ceil(threads.max(1)).max(1);
         let results: Vec<Result<(), Error>> = std::thread::scope(|s| {
+            let chunk_len = rows_per * n.max(1);
             let handles: Vec<_> = time
-                .chunks_mut(rows_per * n.max(1))
-                .zip(dist.chunks_mut(rows_per * n.max(1)))
+                .chunks_mut(chunk_len)
+                .zip(dist.chunks_mut(chunk_len))
+                .zip(last.chunks_mut(chunk_len))
                 .enumerate()
-                .map(|(chunk, (tchunk, dchunk))| {
+                .map(|(chunk, ((tchunk, dchunk), lchunk))| {
                     let csr = &csr;
                     s.spawn(move || {
                         let mut heap = BinaryHeap::new();
-                        for (k, (trow, drow)) in tchunk.chunks_mut(n).zip(dchunk.chunks_mut(n)).enumerate() {
-                            csr.dijkstra(chunk * rows_per + k, trow, drow, &mut heap)?;
+                        let rows = tchunk.chunks_mut(n).zip(dchunk.chunks_mut(n)).zip(lchunk.chunks_mut(n));
+                        for (k, ((trow, drow), lrow)) in rows.enumerate() {
+                            csr.dijkstra(chunk * rows_per + k, Row { time: trow, dist: drow, last: lrow }, &mut heap)?;
                         }
                         Ok(())
                     })
@@ -85,7 +95,8 @@ impl TravelTimes {
         results.into_iter().collect::<Result<(), Error>>()?;
         let zones: Vec<usize> = net.nodes().filter(|(_, node)| !node.through).map(|(i, _)| i.index()).collect();
         let triangle = triangle_through(n, &time, &zones);
-        Ok(TravelTimes { n, time, dist, triangle })
+        let link_from = net.links().map(|(_, from, _, _)| from.0).collect();
+        Ok(TravelTimes { n, time, dist, last, link_from, triangle })
     }
 
     /// Number of nodes.
@@ -119,6 +130,29 @@ impl TravelTimes {
         (d != NONE).then_some(d as Metres)
     }
 
+    /// The links of the time-shortest path from `a` to `b`, in driving order (empty for `a = b`);
+    /// `None` when `b` cannot be reached. Its times and lengths add up to [`TravelTimes::tt`] and
+    /// [`TravelTimes::dist`]. `O(path length)`.
+    pub fn path(&self, a: NodeId, b: NodeId) -> Option<Vec<usize>> {
+        self.tt(a, b)?;
+        let mut links = Vec::new();
+        let mut at = b.index();
+        while at != a.index() {
+            let link = self.last[a.index() * self.n + at];
+            debug_assert_ne!(link, NONE, "a reachable node has a last link");
+            links.push(link as usize);
+            at = self.link_from[link as usize] as usize;
+        }
+        links.reverse();
+        Some(links)
+    }
+
+    /// The first link of the time-shortest path from `a` to `b`: the next hop of a vehicle at `a`
+    /// heading for `b`. `None` when `a = b` or `b` cannot be reached. `O(path length)`.
+    pub fn next_link(&self, a: NodeId, b: NodeId) -> Option<usize> {
+        self.path(a, b)?.first().copied()
+    }
+
     /// Whether `tt(a, c) ≤ tt(a, b) + tt(b, c)` for all nodes. Exact shortest paths satisfy it when every
     /// node is a through node; with zones (non-through nodes) it can fail, because a path may not pass
     /// through a zone that a vehicle with a stop there does visit. The build checks the zone
@@ -149,10 +183,19 @@ fn triangle_through(n: usize, time: &[u32], zones: &[usize]) -> bool {
     })
 }
 
+/// One source's rows of the three tables.
+struct Row<'a> {
+    time: &'a mut [u32],
+    dist: &'a mut [u32],
+    last: &'a mut [u32],
+}
+
 /// Forward adjacency in compressed sparse rows, with the through flag per node.
 struct Csr {
     start: Vec<usize>,
     head: Vec<u32>,
+    /// The network's index of each CSR edge.
+    id: Vec<u32>,
     time: Vec<u32>,
     len: Vec<u32>,
     through: Vec<bool>,
@@ -161,7 +204,7 @@ struct Csr {
 impl Csr {
     fn new(net: &RoadNetwork, link_times: &[Seconds]) -> Result<Self, Error> {
         let n = net.node_count();
-        let mut edges: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(net.link_count());
+        let mut edges: Vec<(u32, u32, u32, u32, u32)> = Vec::with_capacity(net.link_count());
         for (i, from, to, link) in net.links() {
             let t = link_times[i];
             let t = u32::try_from(t).map_err(|_| {
@@ -170,7 +213,7 @@ impl Csr {
             let l = u32::try_from(link.length_m).map_err(|_| {
                 Error::invalid(format!("link {i}"), format!("length {} m is negative or too large", link.length_m))
             })?;
-            edges.push((from.0, to.0, t, l));
+            edges.push((from.0, to.0, t, l, i as u32));
         }
         // Sorting makes the scan order, and so the tie-breaking among equal (time, length) paths,
         // independent of the order links were added.
@@ -187,20 +230,19 @@ impl Csr {
             head: edges.iter().map(|e| e.1).collect(),
             time: edges.iter().map(|e| e.2).collect(),
             len: edges.iter().map(|e| e.3).collect(),
+            id: edges.iter().map(|e| e.4).collect(),
             through: net.nodes().map(|(_, node)| node.through).collect(),
         })
     }
 
-    /// Dijkstra from `source` on `(time, length)` in lexicographic order.
-    fn dijkstra(
-        &self,
-        source: usize,
-        time: &mut [u32],
-        dist: &mut [u32],
-        heap: &mut BinaryHeap<Reverse<(u64, u32)>>,
-    ) -> Result<(), Error> {
+    /// Dijkstra from `source` on `(time, length)` in lexicographic order, filling the source's row of
+    /// each table.
+    fn dijkstra(&self, source: usize, row: Row<'_>, heap: &mut BinaryHeap<Reverse<(u64, u32)>>) -> Result<(), Error> {
+        let Row { time, dist, last } = row;
         // Time and length packed into one key: time in the high 32 bits.
         let mut key = vec![u64::MAX; time.len()];
+        // The link of the best path found so far into each node.
+        let mut via = vec![NONE; time.len()];
         heap.clear();
         key[source] = 0;
         heap.push(Reverse((0, source as u32)));
@@ -211,6 +253,7 @@ impl Csr {
             }
             time[u] = (k >> 32) as u32;
             dist[u] = (k & 0xFFFF_FFFF) as u32;
+            last[u] = via[u];
             if u != source && !self.through[u] {
                 continue;
             }
@@ -230,6 +273,7 @@ impl Csr {
                 let nk = (t << 32) | l;
                 if nk < key[v] {
                     key[v] = nk;
+                    via[v] = self.id[e];
                     heap.push(Reverse((nk, v as u32)));
                 }
             }

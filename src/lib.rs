@@ -44,6 +44,7 @@ pub mod model;
 pub mod network;
 pub mod report;
 pub mod routing;
+pub mod sim;
 pub mod study;
 pub mod units;
 

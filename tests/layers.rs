@@ -13,6 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["batch"],
     &["check"],
     &["matching", "generate"],
+    &["sim"],
     &["io"],
     &["study"],
     &["report"],

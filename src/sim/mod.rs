@@ -1,0 +1,8 @@
+//! The rolling-horizon simulation (paper §3.1, §4): requests revealed over time, a fleet matched every
+//! `Δ` seconds, vehicles and private traffic moving on a congested network.
+//!
+//! Built in steps; what exists so far:
+//! - [`traffic`]: vehicles moving link by link under the `queue`, `bpr` or `off` link model, with the
+//!   routing agent's link-time estimates.
+
+pub mod traffic;

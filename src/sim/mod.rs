@@ -2,7 +2,9 @@
 //! `Δ` seconds, vehicles and private traffic moving on a congested network.
 //!
 //! Built in steps; what exists so far:
+//! - [`demand`]: OD slices to a seeded stream of trips (Poisson per cell and slice, a shared share).
 //! - [`traffic`]: vehicles moving link by link under the `queue`, `bpr` or `off` link model, with the
 //!   routing agent's link-time estimates.
 
+pub mod demand;
 pub mod traffic;

@@ -35,6 +35,7 @@ fn fixture(n: usize, seed: u64) -> Instance {
                 latest_departure: FLEX,
                 latest_arrival: h + FLEX,
                 pax: 1,
+                direct_s: None,
             }
         })
         .collect();

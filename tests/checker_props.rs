@@ -242,6 +242,7 @@ fn world(seed: u64) -> World {
                 latest_departure: e + rng.gen_range(0..=300),
                 latest_arrival: e + h + rng.gen_range(0..=400),
                 pax: if rng.gen_bool(0.7) { 1 } else { rng.gen_range(2..=3) },
+                direct_s: None,
             }
         })
         .collect();
@@ -544,6 +545,7 @@ fn line_instance(dwell: i64, capacity: u32) -> Instance {
         latest_departure: q,
         latest_arrival: l,
         pax,
+        direct_s: None,
     };
     let file = InstanceFile {
         format: INSTANCE_FORMAT.into(),

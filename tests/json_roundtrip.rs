@@ -25,7 +25,8 @@ fn stop() -> impl Strategy<Value = Stop> {
 }
 
 fn request() -> impl Strategy<Value = Request> {
-    (any::<u32>(), any::<u32>(), any::<u32>(), any::<[i64; 4]>(), any::<u32>()).prop_map(|(id, o, d, t, pax)| Request {
+    let fields = (any::<u32>(), any::<u32>(), any::<u32>(), any::<[i64; 4]>(), any::<u32>(), any::<Option<i64>>());
+    fields.prop_map(|(id, o, d, t, pax, direct_s)| Request {
         id: RequestId(id),
         origin: NodeId(o),
         destination: NodeId(d),
@@ -34,6 +35,7 @@ fn request() -> impl Strategy<Value = Request> {
         latest_departure: t[2],
         latest_arrival: t[3],
         pax,
+        direct_s,
     })
 }
 

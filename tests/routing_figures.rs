@@ -20,6 +20,7 @@ fn req(id: u32, o: u32, d: u32) -> Request {
         latest_departure: 10_000,
         latest_arrival: 20_000,
         pax: 1,
+        direct_s: None,
     }
 }
 

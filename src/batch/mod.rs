@@ -33,6 +33,7 @@ impl Instance {
         }
         let n_nodes = oracle.node_count();
         let mut direct = vec![0; file.requests.len()];
+        let mut ride = vec![0; file.requests.len()];
         for (i, r) in file.requests.iter().enumerate() {
             let who = format!("requests[{i}] ({})", r.id);
             if r.id.index() != i {
@@ -70,7 +71,16 @@ impl Instance {
                         format!("{who}.destination"),
                         format!("cannot be served: node {} is unreachable from origin {}", r.destination.0, r.origin.0),
                     ),
-                    Some(h) => {
+                    Some(tt) => {
+                        ride[i] = tt;
+                        let h = match r.direct_s {
+                            None => tt,
+                            Some(h) if (0..=MAX_ABS_TIME).contains(&h) => h,
+                            Some(h) => {
+                                bad(format!("{who}.direct_s"), format!("{h} is not between 0 and {MAX_ABS_TIME} s"));
+                                tt
+                            }
+                        };
                         direct[i] = h;
                         if r.latest_arrival < r.earliest_departure.saturating_add(h) {
                             bad(
@@ -129,7 +139,7 @@ impl Instance {
         Error::from_problems(problems)?;
 
         let pool = (0..file.requests.len() as u32).map(RequestId).filter(|r| holder[r.index()].is_none()).collect();
-        let inst = Instance::from_validated_parts(file, oracle, direct, holder, onboard, pool);
+        let inst = Instance::from_validated_parts(file, oracle, direct, ride, holder, onboard, pool);
         // The existing plans, through the one schedule checker.
         let mut problems = Vec::new();
         for v in inst.vehicles() {

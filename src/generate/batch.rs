@@ -198,6 +198,7 @@ fn window(id: RequestId, o: NodeId, d: NodeId, t_r: Seconds, h: Seconds, f: Seco
         latest_departure: t_r + f,
         latest_arrival: t_r + h + f,
         pax: 1,
+        direct_s: None,
     }
 }
 

@@ -70,6 +70,7 @@ pub struct Instance {
     file: InstanceFile,
     oracle: Arc<TravelTimes>,
     direct: Vec<Seconds>,
+    ride: Vec<Seconds>,
     holder: Vec<Option<VehicleId>>,
     onboard: Vec<bool>,
     pool: Vec<RequestId>,
@@ -82,11 +83,12 @@ impl Instance {
         file: InstanceFile,
         oracle: Arc<TravelTimes>,
         direct: Vec<Seconds>,
+        ride: Vec<Seconds>,
         holder: Vec<Option<VehicleId>>,
         onboard: Vec<bool>,
         pool: Vec<RequestId>,
     ) -> Self {
-        Instance { file, oracle, direct, holder, onboard, pool }
+        Instance { file, oracle, direct, ride, holder, onboard, pool }
     }
 
     /// The file form (for writing back).
@@ -141,10 +143,18 @@ impl Instance {
         &self.file.vehicles[v.index()]
     }
 
-    /// Direct time `H_r = tt(O_r, D_r)`.
+    /// Direct time `H_r`: frozen at reveal when the request carries `direct_s`, else `tt(O_r, D_r)`.
+    /// The reference of passenger delay and of the window `l_r = e_r + H_r + f`.
     #[inline]
     pub fn direct_time(&self, r: RequestId) -> Seconds {
         self.direct[r.index()]
+    }
+
+    /// The shortest ride `tt(O_r, D_r)` under this instance's oracle: a lower bound on the time from
+    /// pickup to drop-off, for pruning. Equal to [`Instance::direct_time`] unless `H_r` is frozen.
+    #[inline]
+    pub fn ride_time(&self, r: RequestId) -> Seconds {
+        self.ride[r.index()]
     }
 
     /// Flexibility `f_r = l_r − e_r − H_r` (non-negative in a valid instance).

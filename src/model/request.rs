@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 ///
 /// Time windows follow the paper: earliest departure `e_r` (= the request time `t_r`), latest departure
 /// `q_r` and latest arrival `l_r`. The direct time `H_r = tt(O_r, D_r)` and the flexibility
-/// `f_r = l_r − e_r − H_r` depend on the network; a validated [`Instance`](super::Instance) holds them.
+/// `f_r = l_r − e_r − H_r` depend on the network (or on `direct_s`, when frozen); a validated
+/// [`Instance`](super::Instance) holds them.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Request {
@@ -29,6 +30,11 @@ pub struct Request {
     /// Party size (default 1).
     #[serde(default = "one")]
     pub pax: u32,
+    /// The direct time `H_r` frozen when the request was revealed (the simulator sets it, so that later
+    /// congestion never moves the request's windows' meaning or its passenger delay). `None` (the
+    /// default, and absent from the file): `H_r` is the instance's `tt(O_r, D_r)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direct_s: Option<Seconds>,
 }
 
 fn one() -> u32 {

@@ -25,7 +25,9 @@ pub struct BestRoute {
 /// Depth-first search over every precedence-valid order, `(2p + m)! / 2^p` for `p` pickups and `m`
 /// onboard, with pruning that never loses the optimum: a partial route already as costly as the best
 /// complete one is cut (every cost is non-decreasing along a route; delay only with the triangle
-/// inequality, since a drop-off can then never beat `e_r + H_r`); with the triangle inequality, a route
+/// inequality, since a drop-off can then never beat `e_r + H_r` — or, where `H_r` was frozen above
+/// today's shortest ride, beat it by at most the difference, which the bound then subtracts); with the
+/// triangle inequality, a route
 /// whose pending stop can no longer be reached in time is cut (BASELINES.md §0.4 look-ahead). Children
 /// are tried nearest first; ties keep the first order found, so the result is deterministic.
 ///
@@ -82,11 +84,23 @@ fn search(
     let m = veh.onboard.len();
     // Item k: onboard for k < m (drop-off only), else to pick up and drop off. Each part sorted by id,
     // so that the result, ties included, does not depend on the order of `pickups`.
-    let item = |r: RequestId| Item {
-        pick: StopInfo::new(inst, Stop::pickup(r)),
-        drop: StopInfo::new(inst, Stop::dropoff(r)),
-        direct: inst.direct_time(r),
-        target: inst.request(r).earliest_departure + inst.direct_time(r),
+    let item = |r: RequestId| {
+        let target = inst.request(r).earliest_departure + inst.direct_time(r);
+        // The earliest possible drop-off (with the triangle inequality): after the pickup's `e_r` and the
+        // shortest ride, or, on board, from the anchor. Below `e_r + H_r` only when `H_r` was frozen
+        // under other link times; then the delay can be negative and the bound must allow for it.
+        let earliest_drop = if inst.is_onboard(r) && inst.holder(r) == Some(v) {
+            veh.anchor_time + inst.oracle().tt_or_inf(veh.anchor, inst.request(r).destination)
+        } else {
+            inst.request(r).earliest_departure + inst.ride_time(r)
+        };
+        Item {
+            pick: StopInfo::new(inst, Stop::pickup(r)),
+            drop: StopInfo::new(inst, Stop::dropoff(r)),
+            direct: inst.ride_time(r),
+            target,
+            floor: (earliest_drop - target).min(0),
+        }
     };
     let mut bufs = SCRATCH.with(|c| c.take());
     bufs.items.clear();
@@ -103,10 +117,12 @@ fn search(
     bufs.prefix.clear();
     bufs.children.clear();
     bufs.children.resize(n * (depth + 1), (0, false, 0));
+    let negative_delays = bufs.items.iter().any(|it| it.floor < 0);
     let mut s = Search {
         inst,
         cost,
         metric: inst.oracle().triangle_inequality(),
+        negative_delays,
         cap: i64::from(veh.capacity),
         dwell: inst.dwell(),
         t0: veh.anchor_time,
@@ -128,19 +144,24 @@ fn search(
     found
 }
 
-/// One request of the search: its two stops, direct time and earliest possible arrival `e_r + H_r`.
+/// One request of the search: its two stops, its shortest ride (a lower bound from pickup to drop-off),
+/// the delay reference `e_r + H_r`, and the least delay it can still add (0 unless `H_r` was frozen
+/// above today's shortest ride).
 #[derive(Clone, Copy)]
 struct Item {
     pick: StopInfo,
     drop: StopInfo,
     direct: Seconds,
     target: Seconds,
+    floor: Seconds,
 }
 
 struct Search<'a> {
     inst: &'a Instance,
     cost: RouteCost,
     metric: bool,
+    /// Some request can still lower the delay (a frozen `H_r`): the delay bound adds their floors.
+    negative_delays: bool,
     cap: i64,
     dwell: Seconds,
     t0: Seconds,
@@ -172,6 +193,10 @@ impl Search<'_> {
         let partial = match self.cost {
             RouteCost::Duration => t - self.t0,
             RouteCost::Drive => drive,
+            RouteCost::Delay if self.metric && self.negative_delays => {
+                let pending = self.bufs.items.iter().enumerate().filter(|(k, _)| dropped & (1u64 << k) == 0);
+                delay + pending.map(|(_, it)| it.floor).sum::<Seconds>()
+            }
             RouteCost::Delay if self.metric => delay,
             RouteCost::Delay => Seconds::MIN,
         };

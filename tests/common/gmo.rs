@@ -90,6 +90,7 @@ impl Hub {
             latest_departure: LOOSE,
             latest_arrival: LOOSE,
             pax: 1,
+            direct_s: None,
         });
         id
     }

@@ -72,6 +72,7 @@ impl Line {
             latest_departure: q,
             latest_arrival: l,
             pax: 1,
+            direct_s: None,
         });
         id
     }

@@ -103,6 +103,7 @@ pub fn build_case(seed: u64, spec: &CaseSpec, oracle: &Arc<TravelTimes>) -> Case
             latest_departure: e + rng.gen_range(0..=spec.slack.max(1) * 4),
             latest_arrival: e + tt(o, d) + rng.gen_range(0..=spec.slack.max(1) * 4),
             pax: 1,
+            direct_s: None,
         });
         id
     };

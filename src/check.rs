@@ -44,11 +44,16 @@ impl CheckReport {
     }
 }
 
-/// Re-verifies `sol` against `inst` from scratch: every plan is feasible (through the one schedule
-/// checker), reported nodes and times are those the schedule gives, no request is served twice, every
-/// onboard and assigned passenger is served, and the reported `served`, `unserved`, `served_count` and
-/// `total_route_duration_s` equal the recomputed ones.
-pub fn check_solution(inst: &Instance, sol: &Solution) -> CheckReport {
+/// Re-verifies `sol` against `inst` from scratch under the holding rule `holding`: every plan is
+/// feasible (through the one schedule checker), reported nodes and times are those the schedule gives,
+/// no request is served twice, every onboard and assigned passenger is served, and the reported `served`,
+/// `unserved`, `served_count` and `total_route_duration_s` equal the recomputed ones.
+///
+/// The rule is the verifier's, never the file's: the solution's own `assigned_reassignable` flag is only
+/// compared with it, and a mismatch is a problem. Every index the solution holds (vehicle and request
+/// ids) is checked against `inst` before use, so a solution of another instance gives problems, not a
+/// panic.
+pub fn check_solution(inst: &Instance, sol: &Solution, holding: Holding) -> CheckReport {
     let mut problems = Vec::new();
     let mut say = |s: String| problems.push(Problem::Solution(s));
     if sol.format != SOLUTION_FORMAT {
@@ -57,7 +62,15 @@ pub fn check_solution(inst: &Instance, sol: &Solution) -> CheckReport {
     if sol.version != SOLUTION_VERSION {
         say(format!("version: this build reads version {SOLUTION_VERSION}, found {}", sol.version));
     }
-    let holding = if sol.assigned_reassignable { Holding::Reassignable } else { Holding::Own };
+    let reassignable = holding == Holding::Reassignable;
+    if sol.assigned_reassignable != reassignable {
+        say(format!(
+            "assigned_reassignable: the solution says {} but it is checked under the {} rule{}",
+            sol.assigned_reassignable,
+            holding_name(holding),
+            if reassignable { "" } else { " (check with --reassignable to verify a reassigning matcher)" }
+        ));
+    }
     let n_veh = inst.vehicles().len();
     let mut plan_of: Vec<Option<&SolutionVehicle>> = vec![None; n_veh];
     for (i, sv) in sol.vehicles.iter().enumerate() {
@@ -92,12 +105,13 @@ pub fn check_solution(inst: &Instance, sol: &Solution) -> CheckReport {
             }
         }
         for s in listed {
+            // An unknown request is a plan violation already (reported by `check_plan`).
+            if s.request.index() >= inst.requests().len() {
+                continue;
+            }
             if s.kind == crate::model::StopKind::Dropoff
                 && !(inst.is_onboard(s.request) && inst.holder(s.request) == Some(v.id))
             {
-                continue;
-            }
-            if s.request.index() >= inst.requests().len() {
                 continue;
             }
             if let Some(other) = served_by.insert(s.request, v.id) {
@@ -134,12 +148,21 @@ pub fn check_solution(inst: &Instance, sol: &Solution) -> CheckReport {
     CheckReport { served, total_route_duration_s: total, problems }
 }
 
+/// The name of a holding rule in messages.
+pub fn holding_name(holding: Holding) -> &'static str {
+    match holding {
+        Holding::Own => "own (assigned requests stay with their vehicles)",
+        Holding::Reassignable => "reassignable (assigned, not yet picked-up requests may move)",
+    }
+}
+
 fn ids(v: &[RequestId]) -> Vec<u32> {
     v.iter().map(|r| r.0).collect()
 }
 
 /// Builds the solution for `plans` (one per vehicle, in vehicle order), with stop times from the
-/// schedule checker, and sets `verified` by running [`check_solution`] on it.
+/// schedule checker, and sets `verified` by running [`check_solution`] on it under `holding` (the rule the
+/// matcher reported, which is the caller's knowledge).
 ///
 /// # Errors
 /// The violations when some plan is infeasible: a matcher's bug, never an outcome.
@@ -194,6 +217,6 @@ pub fn solution_from_plans(
         verified: false,
         details: BTreeMap::new(),
     };
-    sol.verified = check_solution(inst, &sol).ok();
+    sol.verified = check_solution(inst, &sol, holding).ok();
     Ok(sol)
 }

@@ -1,5 +1,9 @@
-//! The crate's error type: `Err` means a call could not run (bad input, I/O). Outcomes such as
-//! "infeasible" or "no vehicle in reach" are data in results, never errors.
+//! The crate's error type: `Err` means a call could not run. Outcomes such as "infeasible", "no
+//! vehicle in reach" or "time limit reached" are data in results, never errors.
+//!
+//! Every error has a [`ErrorKind`]: bad input (a file, a field, an option), a solver that failed to
+//! run, or an internal error (a bug caught by a check, e.g. a matcher returning an infeasible plan).
+//! The command line maps them to exit codes 2, 3 and 4 ([`ErrorKind::exit_code`]).
 
 use std::fmt;
 use std::path::PathBuf;
@@ -43,6 +47,34 @@ pub enum Error {
         /// The problem, with the offending value.
         msg: String,
     },
+    /// A solver (LP/ILP backend, assignment or matching code) could not run on a model built from valid
+    /// input. Not an outcome such as a time limit, which is a status.
+    #[error("{context}: solver failure: {msg}")]
+    Solver {
+        /// Which solve, e.g. `--algo exact` or `tu study`.
+        context: String,
+        /// What the solver said.
+        msg: String,
+    },
+    /// A bug caught by a check: the code produced something its own verification refuses.
+    #[error("{context}: internal error: {msg}")]
+    Internal {
+        /// Where, e.g. `--algo gmomatch`.
+        context: String,
+        /// What failed.
+        msg: String,
+    },
+    /// A shortest path of the network is too long for the oracle's tables (a network's measures are
+    /// wrong, e.g. read in the wrong unit). Node ids are 0-based.
+    #[error("network: the shortest path from node {} to node {} exceeds {limit} s or {limit} m", from.0, to.0)]
+    PathOverflow {
+        /// Where the path starts.
+        from: crate::model::NodeId,
+        /// Where it ends.
+        to: crate::model::NodeId,
+        /// The largest time (s) or length (m) a path may have.
+        limit: u32,
+    },
     /// Several values are invalid (every problem of an instance is reported at once).
     #[error("{}", Problems(.0))]
     Many(Vec<Error>),
@@ -68,7 +100,58 @@ impl fmt::Display for Problems<'_> {
     }
 }
 
+/// What kind of failure an [`Error`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// A file, field or option is wrong (or a file cannot be read or written): exit code 2.
+    BadInput,
+    /// A solver could not run: exit code 3.
+    Solver,
+    /// A bug caught by a check: exit code 4.
+    Internal,
+}
+
+impl ErrorKind {
+    /// The command line's exit code: 2 bad input, 3 solver failure, 4 internal error (0 is success and
+    /// 1 a solution that `check` finds violations in).
+    pub fn exit_code(self) -> u8 {
+        match self {
+            ErrorKind::BadInput => 2,
+            ErrorKind::Solver => 3,
+            ErrorKind::Internal => 4,
+        }
+    }
+}
+
 impl Error {
+    /// The kind of failure; for [`Error::Many`] the most severe of its parts (internal over solver over
+    /// bad input).
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Solver { .. } => ErrorKind::Solver,
+            Error::Internal { .. } => ErrorKind::Internal,
+            Error::InFile { source, .. } => source.kind(),
+            Error::Many(all) => {
+                all.iter().map(Error::kind).max_by_key(|k| k.exit_code()).unwrap_or(ErrorKind::BadInput)
+            }
+            Error::Io { .. }
+            | Error::Parse { .. }
+            | Error::Document { .. }
+            | Error::Invalid { .. }
+            | Error::PathOverflow { .. } => ErrorKind::BadInput,
+        }
+    }
+
+    /// An [`Error::Solver`]: `context` names the solve.
+    pub fn solver(context: impl Into<String>, msg: impl ToString) -> Self {
+        Error::Solver { context: context.into(), msg: msg.to_string() }
+    }
+
+    /// An [`Error::Internal`]: `context` names where.
+    pub fn internal(context: impl Into<String>, msg: impl Into<String>) -> Self {
+        Error::Internal { context: context.into(), msg: msg.into() }
+    }
+
     /// An [`Error::Invalid`].
     pub fn invalid(field: impl Into<String>, msg: impl Into<String>) -> Self {
         Error::Invalid { field: field.into(), msg: msg.into() }

@@ -1,8 +1,11 @@
 //! Reading and writing files: instances, solutions, any JSON document. Errors name the file and the
 //! field (with line and column); a file is written to a temporary name and renamed into place, so a
-//! failed write leaves nothing half-written.
+//! failed write leaves nothing half-written, and a set of files (a study's folder) is written into a
+//! staging folder and moved into place only when every file was written ([`write_dir`]).
+//!
+//! A UTF-8 byte-order mark at the start of a JSON file is skipped.
 
-use crate::model::{Instance, InstanceFile, Solution};
+use crate::model::{Instance, InstanceFile, Solution, SOLUTION_FORMAT, SOLUTION_VERSION};
 use crate::network::{NetSpec, TravelTimes};
 use crate::Error;
 use serde::de::DeserializeOwned;
@@ -22,6 +25,7 @@ pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, Error> {
 
 /// Parses `text` (the contents of `path`) as a JSON document of type `T`.
 pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T, Error> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut de = serde_json::Deserializer::from_str(text);
     let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let field = e.path().to_string();
@@ -75,7 +79,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 /// Builds the free-flow oracle of a NET spec.
 pub fn oracle_for(spec: &str) -> Result<Arc<TravelTimes>, Error> {
     let net = NetSpec::parse(spec)?.load()?;
-    Ok(Arc::new(TravelTimes::free_flow(&net.network)?))
+    Ok(Arc::new(net.oracle()?))
 }
 
 /// Reads and validates an instance file, building its network's oracle.
@@ -84,11 +88,105 @@ pub fn oracle_for(spec: &str) -> Result<Arc<TravelTimes>, Error> {
 /// Any problem, with the file's name in front.
 pub fn load_instance(path: &Path) -> Result<Instance, Error> {
     let file: InstanceFile = read_json(path)?;
-    let oracle = oracle_for(&file.network).map_err(|e| e.in_file(path))?;
+    // The network's own error may name a TNTP file or folder; the instance file and field come first.
+    let oracle = oracle_for(&file.network)
+        .map_err(|e| Error::InFile { path: path.into(), source: Box::new(Error::invalid("network", e.to_string())) })?;
     Instance::new(file, oracle).map_err(|e| e.in_file(path))
 }
 
-/// Reads a solution file (its shape only; [`crate::check::check_solution`] checks the content).
+/// Reads a solution file: its shape, its `format` and its `version` (a file that is not a solution of
+/// this version is bad input); [`crate::check::check_solution`] checks the content.
 pub fn load_solution(path: &Path) -> Result<Solution, Error> {
-    read_json(path)
+    let sol: Solution = read_json(path)?;
+    let field = |field: &str, msg: String| Error::Document { path: path.into(), field: field.into(), msg };
+    if sol.format != SOLUTION_FORMAT {
+        return Err(field("format", format!("expected '{SOLUTION_FORMAT}', found '{}'", sol.format)));
+    }
+    if sol.version != SOLUTION_VERSION {
+        return Err(field("version", format!("this build reads version {SOLUTION_VERSION}, found {}", sol.version)));
+    }
+    Ok(sol)
+}
+
+/// Writes a set of files into folder `dir` as one: `write` is called with a fresh staging folder beside
+/// `dir` (`.NAME.staging-PID` in `dir`'s parent) and writes every file there; only when it succeeds is
+/// every staged path checked against `dir` (a staged file whose target is a folder, or a staged folder
+/// whose target is a file, is refused) and then moved into place. When `dir` does not exist the staging
+/// folder is renamed to it in one step; otherwise each file is renamed into `dir`, after every check
+/// passed. On any failure the staging folder is removed and `dir` is left as it was.
+///
+/// Returns `write`'s value and the final paths of the files moved, sorted.
+///
+/// # Errors
+/// `write`'s error, or an [`Error::Io`] / [`Error::Invalid`] naming the path that cannot be written.
+pub fn write_dir<T>(
+    dir: &Path,
+    write: impl FnOnce(&Path) -> Result<T, Error>,
+) -> Result<(T, Vec<std::path::PathBuf>), Error> {
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| Error::Io { path: p, source }
+    };
+    let name = dir.file_name().ok_or_else(|| Error::invalid(dir.display().to_string(), "not a folder name"))?;
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::invalid(dir.display().to_string(), "exists and is not a folder"));
+    }
+    std::fs::create_dir_all(parent).map_err(io(parent))?;
+    let staging = parent.join(format!(".{}.staging-{}", name.to_string_lossy(), std::process::id()));
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging).map_err(io(&staging))?;
+    }
+    std::fs::create_dir(&staging).map_err(io(&staging))?;
+    let result = write(&staging).and_then(|value| move_into_place(&staging, dir).map(|files| (value, files)));
+    if staging.exists() {
+        let _ = std::fs::remove_dir_all(&staging);
+    }
+    result
+}
+
+/// Checks every path staged in `staging` against `dir`, then moves them there (see [`write_dir`]).
+fn move_into_place(staging: &Path, dir: &Path) -> Result<Vec<std::path::PathBuf>, Error> {
+    let mut staged = Vec::new();
+    walk(staging, Path::new(""), &mut staged)?;
+    staged.sort();
+    let refuse = |target: &Path, msg: &str| Error::invalid(target.display().to_string(), msg.to_string());
+    for (rel, is_dir) in &staged {
+        let target = dir.join(rel);
+        match std::fs::symlink_metadata(&target) {
+            Ok(m) if *is_dir && !m.is_dir() => return Err(refuse(&target, "is in the way: a folder goes here")),
+            Ok(m) if !*is_dir && !m.is_file() => {
+                return Err(refuse(&target, "is in the way: it is not a regular file, and a file goes here"))
+            }
+            _ => {}
+        }
+    }
+    let files: Vec<std::path::PathBuf> = staged.iter().filter(|(_, d)| !d).map(|(rel, _)| dir.join(rel)).collect();
+    if !dir.exists() {
+        std::fs::rename(staging, dir).map_err(|source| Error::Io { path: dir.into(), source })?;
+        return Ok(files);
+    }
+    for (rel, is_dir) in &staged {
+        let target = dir.join(rel);
+        let done = if *is_dir { std::fs::create_dir_all(&target) } else { std::fs::rename(staging.join(rel), &target) };
+        done.map_err(|source| Error::Io { path: target, source })?;
+    }
+    Ok(files)
+}
+
+/// Every path below `root/rel` (relative to `root`), with whether it is a folder; folders before
+/// their contents.
+fn walk(root: &Path, rel: &Path, out: &mut Vec<(std::path::PathBuf, bool)>) -> Result<(), Error> {
+    let here = root.join(rel);
+    let entries = std::fs::read_dir(&here).map_err(|source| Error::Io { path: here.clone(), source })?;
+    for entry in entries {
+        let entry = entry.map_err(|source| Error::Io { path: here.clone(), source })?;
+        let path = rel.join(entry.file_name());
+        let is_dir = entry.file_type().map_err(|source| Error::Io { path: entry.path(), source })?.is_dir();
+        out.push((path.clone(), is_dir));
+        if is_dir {
+            walk(root, &path, out)?;
+        }
+    }
+    Ok(())
 }

@@ -1,12 +1,17 @@
 //! The `ridematch` command line: parse, call the library, write files.
+//!
+//! Exit codes: 0 success; 1 `check` found violations; 2 bad input (a file, field or option, or a file
+//! that cannot be read or written); 3 a solver failed to run; 4 an internal error (a bug caught by a
+//! check, e.g. a matcher's infeasible plan).
 
 use anyhow::Context;
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use ridematch::check::check_solution;
 use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler};
-use ridematch::io::{load_instance, load_solution, write_atomic, write_json};
+use ridematch::io::{load_instance, load_solution, write_atomic, write_dir, write_json};
 use ridematch::matching::{self, Settings};
 use ridematch::network::{NetSpec, TravelTimes};
+use ridematch::routing::Holding;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -34,14 +39,19 @@ enum Command {
         /// The solution file.
         #[arg(long)]
         solution: PathBuf,
+        /// Verify under the reassignable rule (Alonso-Mora): assigned, not yet picked-up requests may
+        /// move between vehicles, each served exactly once. Default: assigned requests stay with their
+        /// vehicles.
+        #[arg(long)]
+        reassignable: bool,
     },
     /// Linear assignment on a file (maximum cardinality, then minimum cost).
     Assign {
         /// The file.
         file: PathBuf,
-        /// orlib-dense (n, then n×n costs) or orlib-sparse (n, then `i j c` triples, 1-based).
-        #[arg(long, default_value = "orlib-dense")]
-        format: String,
+        /// The file format.
+        #[arg(long, value_enum, default_value_t = AssignFormat::OrlibDense)]
+        format: AssignFormat,
     },
     /// Maximum-weight matching in a general graph on an edge list (`n m`, then `u v w`, 0-based).
     Match {
@@ -87,6 +97,59 @@ struct GapArgs {
     quick: bool,
 }
 
+/// `assign --format`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum AssignFormat {
+    /// n, then n×n costs, row-major.
+    OrlibDense,
+    /// n, then `i j c` triples, 1-based; absent pairs are forbidden.
+    OrlibSparse,
+}
+
+/// `solve --algo`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Algo {
+    /// GMOMatch (Meshkani & Farooq).
+    Gmomatch,
+    /// Simonetto et al.'s linear-assignment baseline.
+    Simonetto,
+    /// Alonso-Mora et al.'s RTV baseline (reassigns assigned, not yet picked-up requests).
+    AlonsoMora,
+    /// The exact batch optimum.
+    Exact,
+    /// Every vehicle keeps its plan; serves no pool request.
+    StatusQuo,
+}
+
+/// `generate batch --demand`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Demand {
+    /// TNTP trips where present, gravity on downtown, else uniform.
+    Auto,
+    /// Origins and destinations uniform over the nodes.
+    Uniform,
+    /// The network's OD matrix (TNTP trips).
+    Od,
+    /// A gravity model.
+    Gravity,
+    /// First/last-mile trips to and from 4 stations.
+    Hotspots,
+}
+
+/// The name a value has on the command line (`alonso-mora`, `orlib-dense`, ...).
+fn value_name(v: &impl ValueEnum) -> String {
+    v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
+}
+
+/// A float for a message: plain when moderate, in exponent form when huge or tiny (never 309 digits).
+fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 #[derive(Subcommand)]
 enum Generate {
     /// One batch (update time) with a pool of requests and a fleet.
@@ -113,10 +176,9 @@ struct BatchArgs {
     /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
     #[arg(long, default_value = "downtown")]
     network: String,
-    /// Demand: auto (TNTP trips where present, gravity on downtown, else uniform), uniform, od, gravity,
-    /// hotspots (first/last-mile trips to and from 4 stations).
-    #[arg(long, default_value = "auto")]
-    demand: String,
+    /// Demand model.
+    #[arg(long, value_enum, default_value_t = Demand::Auto)]
+    demand: Demand,
     /// RNG seed.
     #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     seed: u64,
@@ -146,10 +208,9 @@ struct SolveArgs {
     /// The instance file.
     #[arg(long)]
     instance: PathBuf,
-    /// The algorithm: gmomatch, simonetto, alonso-mora, exact, or status-quo (every vehicle keeps its plan;
-    /// serves no pool request).
-    #[arg(long)]
-    algo: String,
+    /// The algorithm.
+    #[arg(long, value_enum)]
+    algo: Algo,
     /// Algorithm settings, `key=value` (repeatable), e.g. `--set cost=marginal`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     settings: Vec<String>,
@@ -164,10 +225,22 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {}", error_chain(&e));
-            ExitCode::from(2)
+            ExitCode::from(exit_code(&e))
         }
     }
 }
+
+/// 2, 3 or 4 by the kind of the library error in the chain ([`ridematch::ErrorKind::exit_code`]); 2 for
+/// the command line's own checks of its options.
+fn exit_code(e: &anyhow::Error) -> u8 {
+    e.chain()
+        .find_map(|c| c.downcast_ref::<ridematch::Error>())
+        .map_or(ridematch::ErrorKind::BadInput, ridematch::Error::kind)
+        .exit_code()
+}
+
+/// Most problems `check` prints; the rest are counted.
+const MAX_PRINTED_PROBLEMS: usize = 20;
 
 /// The error and its causes, joined by `: `, leaving out a cause whose text the message already holds
 /// (the library's errors print their source themselves).
@@ -187,10 +260,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Generate(Generate::Batch(a)) => generate(a),
         Command::Solve(a) => solve(a),
-        Command::Check { instance, solution } => {
+        Command::Check { instance, solution, reassignable } => {
             let inst = load_instance(&instance)?;
             let sol = load_solution(&solution)?;
-            let report = check_solution(&inst, &sol);
+            let holding = if reassignable { Holding::Reassignable } else { Holding::Own };
+            let report = check_solution(&inst, &sol, holding);
             if report.ok() {
                 println!(
                     "ok: {} vehicles, {} of {} pool requests served, total route duration {} s",
@@ -201,21 +275,25 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
                 Ok(ExitCode::SUCCESS)
             } else {
-                eprintln!("{}: {} violation(s)", solution.display(), report.problems.len());
-                for p in &report.problems {
+                let n = report.problems.len();
+                eprintln!("{}: {n} violation(s)", solution.display());
+                for p in report.problems.iter().take(MAX_PRINTED_PROBLEMS) {
                     eprintln!("  - {p}");
+                }
+                if n > MAX_PRINTED_PROBLEMS {
+                    eprintln!("  ... and {} more (the first {MAX_PRINTED_PROBLEMS} shown)", n - MAX_PRINTED_PROBLEMS);
                 }
                 Ok(ExitCode::from(1))
             }
         }
         Command::Tu(a) => tu(a),
-        Command::Assign { file, format } => assign(&file, &format),
+        Command::Assign { file, format } => assign(&file, format),
         Command::Match { file, max_cardinality } => match_file(&file, max_cardinality),
         Command::Gap(a) => gap(a),
         Command::Network { network } => {
             let loaded = NetSpec::parse(&network)?.load()?;
             let net = &loaded.network;
-            let tt = TravelTimes::free_flow(net)?;
+            let tt = loaded.oracle()?;
             let zones = net.nodes().filter(|(_, n)| !n.through).count();
             let bounds = net.bounds();
             let json = serde_json::json!({
@@ -227,6 +305,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 "od_cells": loaded.od.as_ref().map(|m| m.cells.len()),
                 "od_total_trips": loaded.od.as_ref().map(|m| m.total()),
                 "extent": bounds.map(|(a, b, c, d)| [c - a, d - b]),
+                "free_flow_speed_kmh": ridematch::network::free_flow_speeds(net)
+                    .map(|(links, median, aggregate)| serde_json::json!({
+                        "links": links, "median": median, "aggregate": aggregate,
+                    })),
             });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(ExitCode::SUCCESS)
@@ -239,8 +321,12 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
     if a.instances == 0 {
         anyhow::bail!("--instances: must be at least 1");
     }
-    if !(a.exact_time_limit.is_finite() && a.exact_time_limit > 0.0) {
-        anyhow::bail!("--exact-time-limit: must be a positive number of seconds");
+    let max_s = ridematch::matching::MAX_SECONDS;
+    if !(a.exact_time_limit > 0.0 && a.exact_time_limit <= max_s) {
+        anyhow::bail!(
+            "--exact-time-limit: {} must be a positive number of seconds, at most {max_s}",
+            short(a.exact_time_limit)
+        );
     }
     if a.penalty < 0 {
         anyhow::bail!("--penalty: must not be negative");
@@ -257,7 +343,7 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
         cfg.families = default_families().into_iter().filter(|f| keep.contains(&f.name.as_str())).collect();
     }
     let study = run(&cfg)?;
-    let (files, note) = ridematch::report::gap::write(&a.out, &study)?;
+    let (note, files) = write_dir(&a.out, |dir| ridematch::report::gap::write(dir, &study).map(|(_, note)| note))?;
     if let Some(n) = &note {
         eprintln!("warning: figures not drawn: {n}");
     }
@@ -273,35 +359,33 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The free-flow oracle of NET and an OD sampler for the demand model `demand` (see `--demand`).
-fn network_and_demand(network: &str, demand: &str) -> anyhow::Result<(Arc<TravelTimes>, OdSampler)> {
+fn network_and_demand(network: &str, demand: Demand) -> anyhow::Result<(Arc<TravelTimes>, OdSampler)> {
     let spec = NetSpec::parse(network)?;
     let loaded = spec.load()?;
-    let oracle = Arc::new(TravelTimes::free_flow(&loaded.network)?);
+    let oracle = Arc::new(loaded.oracle()?);
     let model = match (demand, &spec, loaded.od) {
-        ("auto", _, Some(od)) | ("od", _, Some(od)) => DemandModel::Od(od),
-        ("od", _, None) => anyhow::bail!("--demand od: network '{network}' has no OD matrix"),
-        ("auto", NetSpec::Downtown, None) | ("gravity", _, _) => DemandModel::Gravity(Gravity::default()),
-        ("auto", _, None) | ("uniform", _, _) => DemandModel::Uniform,
-        ("hotspots", _, _) => DemandModel::Hotspots(ridematch::generate::DEFAULT_HOTSPOTS),
-        (other, _, _) => anyhow::bail!("--demand: unknown model '{other}' (auto, uniform, od, gravity, hotspots)"),
+        (Demand::Auto | Demand::Od, _, Some(od)) => DemandModel::Od(od),
+        (Demand::Od, _, None) => anyhow::bail!("--demand od: network '{network}' has no OD matrix"),
+        (Demand::Auto, NetSpec::Downtown, None) | (Demand::Gravity, _, _) => DemandModel::Gravity(Gravity::default()),
+        (Demand::Auto, _, None) | (Demand::Uniform, _, _) => DemandModel::Uniform,
+        (Demand::Hotspots, _, _) => DemandModel::Hotspots(ridematch::generate::DEFAULT_HOTSPOTS),
     };
     let sampler = OdSampler::new(&loaded.network, &oracle, &model)?;
     Ok((oracle, sampler))
 }
 
 /// Runs the TU study and writes DIR/summary.json (deterministic, plus a separate `timing` field) and
-/// DIR/report.md, each atomically.
+/// DIR/report.md, as a set ([`write_dir`]).
 fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
     use ridematch::study::{tu, tu_report};
     if a.count == 0 {
         anyhow::bail!("--count: must be at least 1");
     }
     let start = Instant::now();
-    let (oracle, sampler) = network_and_demand(&a.network, "auto")?;
+    let (oracle, sampler) = network_and_demand(&a.network, Demand::Auto)?;
     let cfg = tu::TuConfig { count: a.count, seed: a.seed, network: a.network.clone(), ..tu::TuConfig::default() };
     let summary = tu::tu_study(&cfg, &oracle, &sampler)?;
     let runtime_s = start.elapsed().as_secs_f64();
-    std::fs::create_dir_all(&a.out).with_context(|| format!("--out: cannot create {}", a.out.display()))?;
     let mut json = serde_json::to_value(&summary)?;
     // Every count also at the top level (`lemma1_holds`, `lp_equals_exact`, …), as SPEC §5's readers expect.
     if let (Some(top), Some(counts)) = (json.as_object().cloned(), json["counts"].as_object().cloned()) {
@@ -312,8 +396,11 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
         }
     }
     json["timing"] = serde_json::json!({ "total_s": runtime_s });
-    write_json(&a.out.join("summary.json"), &json)?;
-    write_atomic(&a.out.join("report.md"), tu_report::markdown(&summary, Some(runtime_s)).as_bytes())?;
+    let report = tu_report::markdown(&summary, Some(runtime_s));
+    write_dir(&a.out, |dir| {
+        write_json(&dir.join("summary.json"), &json)?;
+        write_atomic(&dir.join("report.md"), report.as_bytes())
+    })?;
     let c = &summary.counts;
     println!(
         "{} instances in {runtime_s:.1} s: Lemma 1 {}, LP = exact {}, integral after tie-break {}, \
@@ -333,10 +420,14 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
-    let (oracle, sampler) = network_and_demand(&a.network, &a.demand)?;
-    let flexibility_s = ridematch::model::round_to_i64(a.flexibility_min * 60.0)
-        .filter(|&s| s >= 0)
-        .with_context(|| format!("--flexibility-min: {} is not a non-negative number of minutes", a.flexibility_min))?;
+    if !(0.0..=1.0).contains(&a.enroute) {
+        anyhow::bail!("--enroute: {} must be a fraction in [0, 1]", short(a.enroute));
+    }
+    let flexibility_s =
+        ridematch::model::round_to_i64(a.flexibility_min * 60.0).filter(|&s| s >= 0).with_context(|| {
+            format!("--flexibility-min: {} is not a non-negative number of minutes", short(a.flexibility_min))
+        })?;
+    let (oracle, sampler) = network_and_demand(&a.network, a.demand)?;
     let cfg = BatchConfig {
         vehicles: a.vehicles,
         requests: a.requests,
@@ -352,7 +443,7 @@ fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
 
 fn solve(a: SolveArgs) -> anyhow::Result<ExitCode> {
     let settings = Settings::parse(&a.settings)?;
-    let matcher = matching::by_name(&a.algo, &settings)?;
+    let matcher = matching::by_name(&value_name(&a.algo), &settings)?;
     let inst = load_instance(&a.instance)?;
     let sol = matching::solve(matcher.as_ref(), &inst)?;
     emit(a.out.as_deref(), &sol)
@@ -360,23 +451,22 @@ fn solve(a: SolveArgs) -> anyhow::Result<ExitCode> {
 
 /// `{"cost", "assignment": [[row, col], ...], "cardinality", "solve_seconds"}`; the time covers the solve
 /// alone, not the parsing.
-fn assign(file: &std::path::Path, format: &str) -> anyhow::Result<ExitCode> {
+fn assign(file: &std::path::Path, format: AssignFormat) -> anyhow::Result<ExitCode> {
     use ridematch_solvers::{assignment, io};
-    let named = |e: ridematch_solvers::SolverError| anyhow::anyhow!("{}: {e}", file.display());
+    let named = |e| solver_error(file, e);
     let (a, secs) = match format {
-        "orlib-dense" => {
+        AssignFormat::OrlibDense => {
             let d = io::read_orlib_dense(file).map_err(named)?;
             let t = Instant::now();
             let a = assignment::solve_dense(d.n, d.n, &d.costs).map_err(named)?;
             (a, t.elapsed().as_secs_f64())
         }
-        "orlib-sparse" => {
+        AssignFormat::OrlibSparse => {
             let c = io::read_orlib_sparse(file).map_err(named)?;
             let t = Instant::now();
             let a = assignment::solve_sparse(&c);
             (a, t.elapsed().as_secs_f64())
         }
-        other => anyhow::bail!("--format: unknown format '{other}' (orlib-dense, orlib-sparse)"),
     };
     let json = serde_json::json!({
         "cost": a.total_cost,
@@ -391,7 +481,7 @@ fn assign(file: &std::path::Path, format: &str) -> anyhow::Result<ExitCode> {
 /// `{"weight", "pairs": [[u, v], ...], "cardinality", "solve_seconds"}`; the time covers the solve alone.
 fn match_file(file: &std::path::Path, max_cardinality: bool) -> anyhow::Result<ExitCode> {
     use ridematch_solvers::{io, matching};
-    let g = io::read_edge_list(file).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let g = io::read_edge_list(file).map_err(|e| solver_error(file, e))?;
     let objective =
         if max_cardinality { matching::Objective::MaxCardinalityThenWeight } else { matching::Objective::MaxWeight };
     let t = Instant::now();
@@ -405,6 +495,20 @@ fn match_file(file: &std::path::Path, max_cardinality: bool) -> anyhow::Result<E
     });
     println!("{json}");
     Ok(ExitCode::SUCCESS)
+}
+
+/// A solvers-crate error on `file` as a library error of the right kind: a backend that failed is a
+/// solver failure, a violated certificate an internal error, everything else (parse errors, sizes,
+/// costs out of range) bad input.
+fn solver_error(file: &std::path::Path, e: ridematch_solvers::SolverError) -> ridematch::Error {
+    use ridematch_solvers::SolverError as S;
+    let at = file.display().to_string();
+    match e {
+        S::Parse { line, message } => ridematch::Error::Parse { path: file.into(), line, msg: message },
+        S::Backend(_) => ridematch::Error::solver(at, e),
+        S::CertificateViolated(_) => ridematch::Error::internal(at, e.to_string()),
+        other => ridematch::Error::invalid(at, other.to_string()),
+    }
 }
 
 fn emit<T: serde::Serialize>(out: Option<&std::path::Path>, value: &T) -> anyhow::Result<ExitCode> {

@@ -656,7 +656,7 @@ fn two_vehicle_case() -> (Instance, Solution) {
 }
 
 fn messages(inst: &Instance, sol: &Solution) -> Vec<String> {
-    check_solution(inst, sol).problems.iter().map(Problem::to_string).collect()
+    check_solution(inst, sol, Holding::Own).problems.iter().map(Problem::to_string).collect()
 }
 
 #[test]
@@ -668,7 +668,7 @@ fn untampered_solution_holds_with_hand_computed_totals() {
     assert_eq!((sol.served_count, sol.total_route_duration_s), (2, 130));
     let times: Vec<Vec<i64>> = sol.vehicles.iter().map(|v| v.stops.iter().map(|s| s.time).collect()).collect();
     assert_eq!(times, vec![vec![100, 140, 140], vec![150, 190]]);
-    let report = check_solution(&inst, &sol);
+    let report = check_solution(&inst, &sol, Holding::Own);
     assert!(report.ok(), "{:?}", report.problems);
     assert_eq!(report.total_route_duration_s, 130);
 }
@@ -714,7 +714,7 @@ fn wrong_total_duration_is_rejected() {
 fn missing_onboard_dropoff_is_rejected() {
     let (inst, mut sol) = two_vehicle_case();
     sol.vehicles[0].stops.remove(1); // D2, the onboard rider's drop-off
-    let report = check_solution(&inst, &sol);
+    let report = check_solution(&inst, &sol, Holding::Own);
     assert_eq!(report.problems.len(), 1, "{:?}", report.problems);
     match &report.problems[0] {
         Problem::Plan(v) => {
@@ -732,7 +732,7 @@ fn missing_onboard_dropoff_is_rejected() {
     // Leaving the vehicle out altogether (an empty plan) is the same fault.
     let (inst, mut sol) = two_vehicle_case();
     sol.vehicles.remove(0);
-    let report = check_solution(&inst, &sol);
+    let report = check_solution(&inst, &sol, Holding::Own);
     assert!(report.problems.iter().any(|p| matches!(p, Problem::Plan(v) if v.constraint == Constraint::MissingDropoff
         && v.request == Some(RequestId(2)))));
 }
@@ -818,7 +818,7 @@ fn random_status_quo_solutions_verify_and_any_time_change_is_caught() {
                     }
                     k -= v.stops.len();
                 }
-                let report = check_solution(&w.inst, &bad);
+                let report = check_solution(&w.inst, &bad, Holding::Own);
                 prop_assert_eq!(report.problems.len(), 1);
                 prop_assert!(report.problems[0].to_string().contains("reported time"));
             }

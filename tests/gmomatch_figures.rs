@@ -22,7 +22,7 @@ use std::collections::{BTreeMap, BTreeSet};
 fn run(inst: &Instance, cfg: GmoConfig) -> Solution {
     let sol = solve(&GmoMatch::new(cfg), inst).expect("GMOMatch runs");
     assert!(sol.verified, "the checker accepts the plans");
-    assert!(check_solution(inst, &sol).ok());
+    assert!(check_solution(inst, &sol, ridematch::routing::Holding::Own).ok());
     sol
 }
 

@@ -82,7 +82,7 @@ fn instance(net: usize, cfg: &BatchConfig) -> Instance {
 fn run(inst: &Instance, cfg: GmoConfig) -> Result<Solution, TestCaseError> {
     let sol = solve(&GmoMatch::new(cfg), inst).map_err(|e| TestCaseError::fail(format!("solve failed: {e}")))?;
     prop_assert!(sol.verified, "solve's checker verdict");
-    let report = check_solution(inst, &sol);
+    let report = check_solution(inst, &sol, ridematch::routing::Holding::Own);
     prop_assert!(report.ok(), "checker: {:?}", report.problems);
     Ok(sol)
 }

@@ -40,7 +40,7 @@ fn run(algo: &str, settings: &[String], inst: &Instance) -> Solution {
     let m = by_name(algo, &s).expect("known algorithm and settings");
     let sol = solve(m.as_ref(), inst).expect("the matcher runs");
     assert!(sol.verified, "{algo} {settings:?}: the checker rejects the plans");
-    let report = check_solution(inst, &sol);
+    let report = check_solution(inst, &sol, ridematch::routing::Holding::Own);
     assert!(report.ok(), "{algo} {settings:?}: {:?}", report.problems);
     sol
 }

@@ -51,7 +51,7 @@ fn generate_and_solve_on_every_tntp_network() {
         assert!(inst.vehicles().iter().any(|v| !v.plan.is_empty()), "{name}: some vehicle is en route");
         let sol = solve(&GmoMatch::default(), &inst).unwrap();
         assert!(sol.verified, "{name}");
-        assert!(check_solution(&inst, &sol).ok(), "{name}");
+        assert!(check_solution(&inst, &sol, ridematch::routing::Holding::Own).ok(), "{name}");
         assert!(sol.served_count > 0, "{name}: something is served");
     }
 }

@@ -7,6 +7,11 @@
 //! - Weighted edge list: first line `n m`, then `m` lines `u v w` (0-based vertices, integer weights).
 //!
 //! Every problem is an [`SolverError::Parse`] naming the 1-based line (or [`SolverError::Io`]); nothing panics.
+//!
+//! A size header never drives an allocation by itself: it must fit a fixed limit ([`MAX_DENSE`] for a
+//! dense size, [`MAX_SIZE`] for a sparse size or a vertex count) and what the file can hold (every
+//! number takes at least two bytes with its separator, so a file of `B` bytes holds at most
+//! `(B + 1) / 2` numbers: a dense file needs `n²` of them after the size, an edge list `3m`).
 
 use crate::assignment::{cost_limit, SparseCosts};
 use crate::error::{Result, SolverError};
@@ -103,9 +108,26 @@ fn no_trailing(tokens: &mut Tokens<'_>) -> Result<()> {
 }
 
 /// Largest dense size accepted (about 8 GiB of costs): a size beyond it is a corrupt header.
-const MAX_DENSE: usize = 1 << 15;
-/// Largest vertex / row count accepted from a file header.
-const MAX_SIZE: usize = (u32::MAX - 1) as usize;
+pub const MAX_DENSE: usize = 1 << 15;
+/// Largest sparse size `n` and vertex count `n` accepted from a file header: rows or vertices the file
+/// never mentions still cost memory in the solvers (about 130 bytes per vertex in the matching code), so a
+/// header beyond a million is taken as corrupt.
+pub const MAX_SIZE: usize = 1_000_000;
+
+/// Refuses a header that promises `count` numbers (`what`) when the whole file, `bytes` long, can hold
+/// fewer.
+fn fits(line: usize, count: u64, bytes: usize, what: &str) -> Result<()> {
+    let room = (bytes as u64).div_ceil(2);
+    if count > room {
+        return Err(SolverError::Parse {
+            line,
+            message: format!(
+                "the header promises {count} {what}, but a file of {bytes} bytes holds at most {room} numbers"
+            ),
+        });
+    }
+    Ok(())
+}
 
 /// Parses an OR-Library dense assignment file. Complexity O(file length).
 ///
@@ -122,6 +144,7 @@ pub fn parse_orlib_dense(text: &str) -> Result<DenseAssignment> {
     let mut t = Tokens::new(text);
     let (line, n) = t.int("the size n")?;
     let n = size(line, n, "size n", MAX_DENSE)?;
+    fits(line, (n * n) as u64, text.len(), "costs (n²)")?;
     let limit = cost_limit(n, n);
     let mut costs = Vec::with_capacity(n * n);
     for k in 0..n * n {
@@ -195,7 +218,8 @@ pub fn parse_edge_list(text: &str) -> Result<WeightedGraph> {
     let (line, n) = t.int("the vertex count n")?;
     let n = size(line, n, "vertex count n", MAX_SIZE)?;
     let (line, m) = t.int("the edge count m")?;
-    let m = size(line, m, "edge count m", MAX_SIZE)?;
+    let m = size(line, m, "edge count m", usize::MAX)?;
+    fits(line, (m as u64).saturating_mul(3), text.len(), "numbers (3 per edge)")?;
     let limit = weight_limit(n);
     let mut edges = Vec::with_capacity(m.min(1 << 24));
     for k in 0..m {

@@ -56,7 +56,7 @@ pub trait Matcher {
 /// Runs `matcher` on `inst` and returns the solution, verified by the independent checker.
 ///
 /// # Errors
-/// The matcher's error, or an [`Error::Invalid`] when the matcher returned an infeasible plan (a bug,
+/// The matcher's error, or an [`Error::Internal`] when the matcher returned an infeasible plan (a bug,
 /// reported with the checker's violations rather than written out).
 pub fn solve(matcher: &dyn Matcher, inst: &Instance) -> Result<Solution, Error> {
     let start = Instant::now();
@@ -64,10 +64,10 @@ pub fn solve(matcher: &dyn Matcher, inst: &Instance) -> Result<Solution, Error> 
     let mut timing = out.timing;
     timing.total_s = start.elapsed().as_secs_f64();
     let mut sol = solution_from_plans(inst, matcher.name(), &out.plans, out.holding, timing).map_err(|v| {
-        Error::invalid(
+        Error::internal(
             format!("--algo {}", matcher.name()),
             format!(
-                "internal error: infeasible plans ({} violation(s), first: {})",
+                "the matcher returned infeasible plans ({} violation(s), first: {})",
                 v.len(),
                 v.first().map(ToString::to_string).unwrap_or_default()
             ),

@@ -1,7 +1,9 @@
 //! Road networks: the graph, the travel-time oracle, generators and importers.
 //!
-//! A network is named by a NET spec (SPEC §8): `downtown` (the embedded default), `grid:ROWSxCOLS`, or
-//! `tntp:DIR` (a folder in TNTP format, see [`tntp`]).
+//! A network is named by a NET spec: `downtown` (the embedded default), `grid:ROWSxCOLS`, or
+//! `tntp:DIR[?time=UNIT&length=UNIT]` (a folder in TNTP format, see [`tntp`], with optional units that
+//! override the folder's README). A spec is taken exactly as written: leading or trailing white space is
+//! refused wherever a spec is read (instance files and `--network` alike).
 
 mod generators;
 mod graph;
@@ -41,17 +43,22 @@ pub enum NetSpec {
     Downtown,
     /// [`grid`] with rows and columns.
     Grid(usize, usize),
-    /// A TNTP folder.
-    Tntp(PathBuf),
+    /// A TNTP folder, with the units given in the spec (each overrides the README's).
+    Tntp(PathBuf, tntp::UnitOverride),
 }
 
 impl NetSpec {
-    /// Parses `downtown`, `grid:RxC` or `tntp:DIR`.
+    /// Parses `downtown`, `grid:RxC` or `tntp:DIR[?time=UNIT&length=UNIT]` (time `s`, `min` or `h`;
+    /// length `m`, `km`, `ft` or `mi`).
     ///
     /// # Errors
-    /// An unknown form or a grid size that is zero or over [`MAX_GRID_NODES`] nodes.
+    /// White space around the spec, an unknown form, a grid size that is zero or over
+    /// [`MAX_GRID_NODES`] nodes, an unknown TNTP option or unit.
     pub fn parse(s: &str) -> Result<Self, Error> {
         let bad = |msg: String| Error::invalid(format!("network '{s}'"), msg);
+        if s.trim() != s {
+            return Err(bad("leading or trailing white space (write the spec without it)".into()));
+        }
         if s == "downtown" {
             return Ok(NetSpec::Downtown);
         }
@@ -60,7 +67,7 @@ impl NetSpec {
                 .split_once(['x', 'X'])
                 .ok_or_else(|| bad("a grid is written grid:ROWSxCOLS, e.g. grid:10x12".into()))?;
             let parse = |t: &str, what: &str| {
-                t.trim().parse::<usize>().map_err(|_| bad(format!("{what} '{t}' is not a whole number")))
+                t.parse::<usize>().map_err(|_| bad(format!("{what} '{t}' is not a whole number")))
             };
             let (r, c) = (parse(r, "rows")?, parse(c, "columns")?);
             if r == 0 || c == 0 {
@@ -71,11 +78,19 @@ impl NetSpec {
             }
             return Ok(NetSpec::Grid(r, c));
         }
-        if let Some(dir) = s.strip_prefix("tntp:") {
+        if let Some(rest) = s.strip_prefix("tntp:") {
+            let (dir, options) = match rest.rsplit_once('?') {
+                Some((dir, options)) => (dir, Some(options)),
+                None => (rest, None),
+            };
             if dir.is_empty() {
                 return Err(bad("tntp: needs a folder, e.g. tntp:../shared/data/tntp/SiouxFalls".into()));
             }
-            return Ok(NetSpec::Tntp(PathBuf::from(dir)));
+            let units = match options {
+                Some(o) => tntp::UnitOverride::parse(o).map_err(bad)?,
+                None => tntp::UnitOverride::default(),
+            };
+            return Ok(NetSpec::Tntp(PathBuf::from(dir), units));
         }
         Err(bad("expected downtown, grid:ROWSxCOLS or tntp:DIR".into()))
     }
@@ -86,14 +101,32 @@ impl NetSpec {
     /// TNTP files that are missing or malformed.
     pub fn load(&self) -> Result<LoadedNetwork, Error> {
         Ok(match self {
-            NetSpec::Downtown => LoadedNetwork { network: downtown(), od: None },
-            NetSpec::Grid(r, c) => LoadedNetwork { network: grid(*r, *c), od: None },
-            NetSpec::Tntp(dir) => {
-                let t = tntp::load_dir(dir)?;
-                LoadedNetwork { network: t.network, od: t.trips }
+            NetSpec::Downtown => LoadedNetwork { network: downtown(), od: None, net_file: None },
+            NetSpec::Grid(r, c) => LoadedNetwork { network: grid(*r, *c), od: None, net_file: None },
+            NetSpec::Tntp(dir, units) => {
+                let t = tntp::load_dir_with(dir, *units)?;
+                LoadedNetwork { network: t.network, od: t.trips, net_file: Some(t.files.net) }
             }
         })
     }
+}
+
+/// Free-flow speeds of the links with positive length and time, in km/h: `(links, median of the
+/// per-link speeds, aggregate Σ length / Σ time)`; `None` when no link has both. A check of a network's
+/// units: urban streets run at 20–60 km/h.
+pub fn free_flow_speeds(net: &RoadNetwork) -> Option<(usize, f64, f64)> {
+    let kmh = |m: i64, s: i64| m as f64 / s as f64 * 3.6;
+    let timed: Vec<(i64, i64)> =
+        net.links().map(|(_, _, _, l)| (l.length_m, l.free_flow_s)).filter(|&(m, s)| m > 0 && s > 0).collect();
+    if timed.is_empty() {
+        return None;
+    }
+    let mut speeds: Vec<f64> = timed.iter().map(|&(m, s)| kmh(m, s)).collect();
+    speeds.sort_by(f64::total_cmp);
+    let mid = speeds.len() / 2;
+    let median = if speeds.len().is_multiple_of(2) { (speeds[mid - 1] + speeds[mid]) / 2.0 } else { speeds[mid] };
+    let (m, s) = timed.iter().fold((0i64, 0i64), |(a, b), &(m, s)| (a + m, b + s));
+    Some((timed.len(), median, kmh(m, s)))
 }
 
 /// A network with the demand that came with it.
@@ -103,4 +136,28 @@ pub struct LoadedNetwork {
     pub network: RoadNetwork,
     /// OD demand (TNTP trips), if the source had any.
     pub od: Option<OdMatrix>,
+    /// The TNTP net file the links came from, if any.
+    pub net_file: Option<PathBuf>,
+}
+
+impl LoadedNetwork {
+    /// The free-flow oracle ([`TravelTimes::free_flow`]); a path too long for its tables is named by
+    /// 1-based TNTP node numbers and the net file when the network came from one.
+    ///
+    /// # Errors
+    /// As [`TravelTimes::free_flow`].
+    pub fn oracle(&self) -> Result<TravelTimes, Error> {
+        TravelTimes::free_flow(&self.network).map_err(|e| match (e, &self.net_file) {
+            (Error::PathOverflow { from, to, limit }, Some(file)) => Error::invalid(
+                file.display().to_string(),
+                format!(
+                    "the shortest path from TNTP node {} to TNTP node {} exceeds {limit} s or {limit} m \
+                     (link times or lengths too large: check the units)",
+                    from.0 + 1,
+                    to.0 + 1
+                ),
+            ),
+            (e, _) => e,
+        })
+    }
 }

@@ -219,10 +219,11 @@ impl Csr {
                 let l = (k & 0xFFFF_FFFF) + self.len[e] as u64;
                 if t >= NONE as u64 || l >= NONE as u64 {
                     if key[v] == u64::MAX {
-                        return Err(Error::invalid(
-                            "network",
-                            format!("the path from node {source} to node {v} exceeds {} s or {} m", NONE - 1, NONE - 1),
-                        ));
+                        return Err(Error::PathOverflow {
+                            from: NodeId(source as u32),
+                            to: NodeId(v as u32),
+                            limit: NONE - 1,
+                        });
                     }
                     continue;
                 }

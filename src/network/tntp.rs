@@ -223,6 +223,71 @@ impl fmt::Display for Units {
     }
 }
 
+/// Units given in a NET spec (`tntp:DIR?time=min&length=ft`), each overriding the README's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct UnitOverride {
+    /// `time=s|min|h`.
+    pub time: Option<TimeUnit>,
+    /// `length=m|km|ft|mi`.
+    pub distance: Option<DistanceUnit>,
+}
+
+impl UnitOverride {
+    /// Parses the options after `?`: `key=value` pairs joined by `&`, keys `time` (`s`, `min`, `h`) and
+    /// `length` (`m`, `km`, `ft`, `mi`), each at most once.
+    ///
+    /// # Errors
+    /// The problem, naming the option: an unknown key or unit, a missing `=`, a repeated key.
+    pub fn parse(options: &str) -> Result<Self, String> {
+        let mut o = UnitOverride::default();
+        for pair in options.split('&') {
+            let (key, value) = pair
+                .split_once('=')
+                .ok_or_else(|| format!("option '{pair}' is not KEY=VALUE (time=..., length=...)"))?;
+            match key {
+                "time" => {
+                    let unit = match value {
+                        "s" => TimeUnit::Seconds,
+                        "min" => TimeUnit::Minutes,
+                        "h" => TimeUnit::Hours,
+                        _ => return Err(format!("time '{value}' is not a time unit (s, min or h)")),
+                    };
+                    if o.time.replace(unit).is_some() {
+                        return Err("time is given twice".into());
+                    }
+                }
+                "length" => {
+                    let unit = match value {
+                        "m" => DistanceUnit::Metres,
+                        "km" => DistanceUnit::Kilometres,
+                        "ft" => DistanceUnit::Feet,
+                        "mi" => DistanceUnit::Miles,
+                        _ => return Err(format!("length '{value}' is not a length unit (m, km, ft or mi)")),
+                    };
+                    if o.distance.replace(unit).is_some() {
+                        return Err("length is given twice".into());
+                    }
+                }
+                _ => return Err(format!("unknown option '{key}' (time or length)")),
+            }
+        }
+        Ok(o)
+    }
+
+    /// `units` with the overridden entries replaced (and marked stated).
+    pub fn apply(self, mut units: Units) -> Units {
+        if let Some(t) = self.time {
+            units.time = t;
+            units.time_stated = true;
+        }
+        if let Some(d) = self.distance {
+            units.distance = d;
+            units.distance_stated = true;
+        }
+        units
+    }
+}
+
 /// The metadata counts of a net file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct NetHeader {
@@ -360,11 +425,20 @@ pub fn find_files(dir: &Path) -> Result<TntpFiles, Error> {
 /// # Errors
 /// Any problem of any file, naming the file and, for text files, the line.
 pub fn load_dir(dir: &Path) -> Result<TntpNetwork, Error> {
+    load_dir_with(dir, UnitOverride::default())
+}
+
+/// [`load_dir`] with units that override the README's (from a NET spec's `?time=..&length=..`).
+///
+/// # Errors
+/// As [`load_dir`].
+pub fn load_dir_with(dir: &Path, over: UnitOverride) -> Result<TntpNetwork, Error> {
     let files = find_files(dir)?;
     let units = match &files.readme {
         Some(p) => parse_units(p, &read(p)?)?,
         None => Units::default(),
     };
+    let units = over.apply(units);
     let net = parse_net(&files.net, &read(&files.net)?, units)?;
     let header = net.header;
     let coordinates = match &files.coordinates {
@@ -407,6 +481,7 @@ fn read(path: &Path) -> Result<String, Error> {
 pub fn parse_units(path: &Path, text: &str) -> Result<Units, Error> {
     let mut units = Units::default();
     let mut in_units = false;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (i, raw) in text.lines().enumerate() {
         let l = raw.trim();
         if l.starts_with('#') {
@@ -577,6 +652,7 @@ pub fn parse_node_file(path: &Path, text: &str, nodes: usize) -> Result<Vec<(f64
 pub fn parse_geojson_nodes(path: &Path, text: &str, nodes: usize) -> Result<Vec<(f64, f64)>, Error> {
     use serde_json::Value;
     let err = |field: String, msg: String| Error::Document { path: path.into(), field, msg };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let doc: Value = serde_json::from_str(text).map_err(|e| err("(document)".into(), e.to_string()))?;
     let features = doc
         .get("features")

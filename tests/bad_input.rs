@@ -283,9 +283,11 @@ fn bad_generator_values_are_rejected() {
         (&["--flexibility-min", "-1"], &["--flexibility-min: -1 is not a non-negative number of minutes"]),
         (&["--flexibility-min=-1"], &["--flexibility-min: -1 is not a non-negative number of minutes"]),
         (&["--flexibility-min", "NaN"], &["--flexibility-min: NaN is not a non-negative number of minutes"]),
-        (&["--flexibility-min", "1e300"], &["--flexibility-min"]),
+        (&["--flexibility-min", "1e300"], &["--flexibility-min: 1e300 is not a non-negative number of minutes"]),
+        (&["--flexibility-min", "1e308"], &["--flexibility-min: 1e308 is not a non-negative number of minutes"]),
+        (&["--enroute", "1e308"], &["--enroute: 1e308 must be a fraction in [0, 1]"]),
         (&["--seed", "x"], &["'x'", "--seed"]),
-        (&["--demand", "psychic"], &["--demand: unknown model 'psychic'"]),
+        (&["--demand", "psychic"], &["invalid value 'psychic' for '--demand", "auto, uniform, od, gravity, hotspots"]),
         (&["--demand", "od"], &["--demand od: network 'grid:4x4' has no OD matrix"]),
     ] {
         let mut args = batch.to_vec();
@@ -305,8 +307,139 @@ fn unknown_algorithm_is_rejected() {
     let p = bad("valid.json");
     fails_without_output(
         &["solve", "--instance", p.to_str().unwrap(), "--algo", "oracle"],
-        &["--algo: unknown algorithm 'oracle'"],
+        &["invalid value 'oracle' for '--algo", "gmomatch, simonetto, alonso-mora, exact, status-quo"],
     );
+}
+
+/// Every float flag gives a short message: no value is printed with hundreds of digits.
+#[test]
+fn huge_float_flags_give_short_messages() {
+    let batch = ["generate", "batch", "--vehicles", "3", "--requests", "3", "--network", "grid:4x4"];
+    for flag in ["--flexibility-min", "--enroute"] {
+        for value in ["1e308", "-1e308", "1e-300"] {
+            let mut args = batch.to_vec();
+            args.extend([flag, value]);
+            let out = Command::new(env!("CARGO_BIN_EXE_ridematch")).args(&args).output().unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            if out.status.success() {
+                assert_eq!(value, "1e-300", "{args:?} accepted");
+                continue;
+            }
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+            assert!(stderr.len() < 200 && stderr.contains(flag), "{args:?}: {stderr}");
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gap");
+    let (code, stderr) = fails(&["gap", "--quick", "--exact-time-limit", "1e308", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert_mentions(&stderr, &["--exact-time-limit: 1e308 must be a positive number of seconds, at most 86400"]);
+    assert!(!out.exists());
+}
+
+/// `--format` of `assign` takes exactly the two OR-Library names.
+#[test]
+fn unknown_assign_format_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("a.txt");
+    std::fs::write(
+        &f, "1
+5
+",
+    )
+    .unwrap();
+    let (code, stderr) = fails(&["assign", f.to_str().unwrap(), "--format", "csv"]);
+    assert_eq!(code, 2);
+    assert_mentions(&stderr, &["invalid value 'csv' for '--format", "orlib-dense, orlib-sparse"]);
+}
+
+/// Size headers are bounded (a fixed limit on rows and vertices; costs and edges reserved only up to
+/// what the file holds), instead of driving an allocation until the process aborts; each refusal names
+/// the file and line, exit 2.
+#[test]
+fn size_headers_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text, verb, line, fragment) in [
+        (
+            "sparse.txt",
+            "4294967294\n1 1 1\n",
+            &["assign", "--format", "orlib-sparse"][..],
+            1,
+            "size n 4294967294 is too large",
+        ),
+        ("dense.txt", "30000\n1 2\n", &["assign", "--format", "orlib-dense"], 2, "expected cost 3 of 900000000"),
+        ("huge-n.txt", "4294967294 0\n", &["match"], 1, "vertex count n 4294967294 is too large"),
+        ("twelve.txt", "100000000 0\n", &["match"], 1, "vertex count n 100000000 is too large"),
+        ("many-m.txt", "3 100000000000\n0 1 1\n", &["match"], 2, "expected first vertex of edge 2 of 100000000000"),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let p = path.to_str().unwrap();
+        let mut args = vec![verb[0], p];
+        args.extend_from_slice(&verb[1..]);
+        let (code, stderr) = fails(&args);
+        assert_eq!(code, 2, "{name}: {stderr}");
+        assert_mentions(&stderr, &[&format!("{p}:{line}: "), fragment]);
+    }
+}
+
+/// A NET spec with white space around it is refused alike for every form, on the command line and in
+/// an instance file (before, `grid:5x5 ` was accepted and `downtown ` refused).
+#[test]
+fn white_space_around_a_net_spec_is_refused_everywhere() {
+    for net in ["grid:5x5 ", "downtown ", " downtown", "grid: 5x5", "grid:5 x5"] {
+        let (code, stderr) = fails(&["network", "--network", net]);
+        assert_eq!(code, 2, "{net:?}");
+        assert_mentions(&stderr, &[&format!("network '{net}'")]);
+    }
+    let (_, stderr) = fails(&["network", "--network", "downtown "]);
+    assert_mentions(&stderr, &["leading or trailing white space"]);
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(bad("valid.json")).unwrap();
+    assert!(text.contains("\"network\": \"grid:3x3\""));
+    let path = dir.path().join("spaced.json");
+    std::fs::write(&path, text.replace("\"grid:3x3\"", "\"grid:3x3 \"")).unwrap();
+    let msg = load_instance(&path).err().expect("a spaced spec is refused").to_string();
+    assert_mentions(&msg, &[path.to_str().unwrap(), "network", "leading or trailing white space"]);
+}
+
+/// An instance whose `network` is a TNTP folder that does not exist names the instance file, the field
+/// and the folder.
+#[test]
+fn missing_tntp_folder_names_the_instance_and_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(bad("valid.json")).unwrap();
+    let path = dir.path().join("tntp.json");
+    std::fs::write(&path, text.replace("\"grid:3x3\"", "\"tntp:/nowhere/Town\"")).unwrap();
+    let p = path.to_str().unwrap();
+    let msg = load_instance(&path).err().expect("no such folder").to_string();
+    assert_mentions(&msg, &[&format!("{p}: network: "), "/nowhere/Town"]);
+    let sol = cli_fixture("solution.json");
+    let (code, stderr) = fails(&["check", "--instance", p, "--solution", sol.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert_mentions(&stderr, &[&format!("{p}: network: "), "/nowhere/Town"]);
+}
+
+/// A UTF-8 byte-order mark at the start of an instance or solution file is skipped.
+#[test]
+fn a_byte_order_mark_is_accepted() {
+    let dir = tempfile::tempdir().unwrap();
+    let inst = dir.path().join("bom-instance.json");
+    let sol = dir.path().join("bom-solution.json");
+    let with_bom = |from: &Path, to: &Path| {
+        let mut bytes = vec![0xEF, 0xBB, 0xBF];
+        bytes.extend(std::fs::read(from).unwrap());
+        std::fs::write(to, bytes).unwrap();
+    };
+    with_bom(&cli_fixture("instance.json"), &inst);
+    with_bom(&cli_fixture("solution.json"), &sol);
+    assert!(load_instance(&inst).is_ok());
+    assert!(load_solution(&sol).is_ok());
+    let out = Command::new(env!("CARGO_BIN_EXE_ridematch"))
+        .args(["check", "--instance", inst.to_str().unwrap(), "--solution", sol.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 // --- Files. ---------------------------------------------------------------------------------------
@@ -370,4 +503,97 @@ fn malformed_solution_file_is_named() {
         assert_mentions(&stderr, &[p]);
         assert_mentions(&stderr, fragments);
     }
+}
+
+// --- Error kinds. -----------------------------------------------------------------------------------
+
+/// A matcher that drops vehicle 1's onboard rider: its plan is infeasible, a bug, not bad input.
+struct Broken;
+
+impl ridematch::matching::Matcher for Broken {
+    fn name(&self) -> &'static str {
+        "broken"
+    }
+
+    fn run(&self, inst: &ridematch::model::Instance) -> Result<ridematch::matching::MatchOutcome, ridematch::Error> {
+        Ok(ridematch::matching::MatchOutcome {
+            plans: vec![Vec::new(); inst.vehicles().len()],
+            holding: ridematch::routing::Holding::Own,
+            timing: Default::default(),
+            details: Default::default(),
+            rebalancing: Vec::new(),
+        })
+    }
+}
+
+/// An infeasible plan from a matcher is an internal error (exit 4), no longer an "invalid value".
+#[test]
+fn an_infeasible_matcher_plan_is_an_internal_error() {
+    let inst = load_instance(&bad("valid.json")).unwrap();
+    let e = ridematch::matching::solve(&Broken, &inst).expect_err("the plan drops no onboard rider");
+    assert_eq!(e.kind(), ridematch::ErrorKind::Internal);
+    assert_eq!(e.kind().exit_code(), 4);
+    assert_mentions(&e.to_string(), &["--algo broken: internal error: the matcher returned infeasible plans"]);
+}
+
+/// The kinds and their exit codes; a wrapped error keeps its kind; the most severe part of several wins.
+#[test]
+fn error_kinds_map_to_documented_exit_codes() {
+    use ridematch::{Error, ErrorKind};
+    let bad_input = Error::invalid("--capacity", "0 must be between 1 and 1000");
+    let solver = Error::solver("--algo exact", "backend failed");
+    let internal = Error::internal("--algo x", "infeasible plan");
+    assert_eq!(
+        [bad_input.kind(), solver.kind(), internal.kind()],
+        [ErrorKind::BadInput, ErrorKind::Solver, ErrorKind::Internal]
+    );
+    let codes: Vec<u8> =
+        [ErrorKind::BadInput, ErrorKind::Solver, ErrorKind::Internal].iter().map(|k| k.exit_code()).collect();
+    assert_eq!(codes, vec![2, 3, 4]);
+    assert_eq!(solver.to_string(), "--algo exact: solver failure: backend failed");
+    let wrapped = Error::solver("tu study", "x").in_file("a.json");
+    assert_eq!(wrapped.kind(), ErrorKind::Solver);
+    let many = Error::Many(vec![Error::invalid("a", "b"), Error::internal("c", "d"), Error::solver("e", "f")]);
+    assert_eq!(many.kind(), ErrorKind::Internal);
+    assert_eq!(Error::Many(vec![Error::invalid("a", "b")]).kind(), ErrorKind::BadInput);
+}
+
+/// `write_dir` checks every target before moving anything: a staged file whose target is a folder is
+/// refused, the folder keeps what it had, and no staging folder is left.
+#[test]
+fn write_dir_moves_all_files_or_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    std::fs::create_dir_all(out.join("b.txt")).unwrap();
+    std::fs::write(out.join("old.txt"), "kept").unwrap();
+    let write = |d: &Path| -> Result<(), ridematch::Error> {
+        for name in ["a.txt", "b.txt", "c.txt"] {
+            ridematch::io::write_atomic(&d.join(name), name.as_bytes())?;
+        }
+        Ok(())
+    };
+    let e = ridematch::io::write_dir(&out, write).expect_err("b.txt is a folder");
+    assert_mentions(&e.to_string(), &["b.txt", "in the way"]);
+    let mut left: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    left.sort();
+    assert_eq!(left, vec!["b.txt", "old.txt"]);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no staging folder left");
+    // A failing writer leaves nothing either.
+    let fresh = dir.path().join("fresh");
+    let e = ridematch::io::write_dir(&fresh, |d| {
+        ridematch::io::write_atomic(&d.join("a.txt"), b"a")?;
+        Err::<(), _>(ridematch::Error::invalid("writer", "failed half-way"))
+    })
+    .expect_err("the writer fails");
+    assert_mentions(&e.to_string(), &["failed half-way"]);
+    assert!(!fresh.exists());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no staging folder left");
+    // With the way clear every file lands, including in an existing folder, and the list is returned.
+    std::fs::remove_dir(out.join("b.txt")).unwrap();
+    let ((), files) = ridematch::io::write_dir(&out, write).unwrap();
+    assert_eq!(files, vec![out.join("a.txt"), out.join("b.txt"), out.join("c.txt")]);
+    assert_eq!(std::fs::read_to_string(out.join("b.txt")).unwrap(), "b.txt");
+    assert_eq!(std::fs::read_to_string(out.join("old.txt")).unwrap(), "kept");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "only study: no staging folder");
 }

@@ -205,3 +205,195 @@ fn network_describes_downtown_and_grids() {
     let g: Value = serde_json::from_str(&ok(&["network", "--network", "grid:3x4"])).unwrap();
     assert_eq!((g["nodes"].as_u64(), g["links"].as_u64(), g["zones"].as_u64()), (Some(12), Some(34), Some(0)));
 }
+
+/// `ridematch ARGS` exits with `code`; returns its stderr.
+fn exits(code: i32, args: &[&str]) -> String {
+    let out = ridematch(args);
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
+    stderr
+}
+
+fn generate(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let mut all = vec!["generate", "batch"];
+    all.extend_from_slice(args);
+    all.extend(["--out", s(&out)]);
+    ok(&all);
+    out
+}
+
+/// Requests assigned to a vehicle and not yet picked up, by vehicle.
+fn assigned(instance: &Value) -> Vec<(u64, u64)> {
+    let mut out = Vec::new();
+    for v in instance["vehicles"].as_array().unwrap() {
+        for r in v["assigned"].as_array().unwrap() {
+            out.push((r.as_u64().unwrap(), v["id"].as_u64().unwrap()));
+        }
+    }
+    out
+}
+
+/// The assigned requests a solution picks up with another vehicle than their holder: `(request, holder,
+/// vehicle)`.
+fn moved(instance: &Value, solution: &Value) -> Vec<(u64, u64, u64)> {
+    let held = assigned(instance);
+    let mut out = Vec::new();
+    for v in solution["vehicles"].as_array().unwrap() {
+        let id = v["id"].as_u64().unwrap();
+        for stop in v["stops"].as_array().unwrap() {
+            let r = stop["request"].as_u64().unwrap();
+            if stop["kind"] == "pickup" {
+                if let Some(&(_, h)) = held.iter().find(|&&(q, _)| q == r).filter(|&&(_, h)| h != id) {
+                    out.push((r, h, id));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Defect: `check` indexed the instance with a request id taken from the solution before its bounds
+/// check, and panicked (exit 101) on a solution of a larger instance.
+#[test]
+fn check_against_another_instance_lists_problems() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let i = generate(d, "i.json", &["--vehicles", "3", "--requests", "6", "--seed", "1"]);
+    let j = generate(d, "j.json", &["--vehicles", "5", "--requests", "12", "--seed", "1"]);
+    let sj = d.join("sj.json");
+    ok(&["solve", "--instance", s(&j), "--algo", "gmomatch", "--out", s(&sj)]);
+    let stderr = check_fails(&i, &sj);
+    assert!(stderr.contains("vehicles[3]: unknown vehicle 3"), "{stderr}");
+    assert!(stderr.contains("unknown request"), "{stderr}");
+}
+
+/// Every matcher on an en-route batch with assigned, not yet picked-up requests: each written solution
+/// passes `ridematch check` under the rule the matcher works by (Alonso-Mora with `--reassignable`, the
+/// others without), and fails under the other rule, whose mismatch with the file's flag is listed.
+#[test]
+fn every_matcher_solution_passes_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let args = ["--vehicles", "4", "--requests", "6", "--enroute", "1", "--flexibility-min", "10", "--seed", "1"];
+    let inst = generate(d, "instance.json", &args);
+    let instance = read(&inst);
+    assert!(!assigned(&instance).is_empty(), "the batch has assigned, not yet picked-up requests");
+    for algo in ["gmomatch", "simonetto", "alonso-mora", "exact", "status-quo"] {
+        let sol = d.join(format!("{algo}.json"));
+        ok(&["solve", "--instance", s(&inst), "--algo", algo, "--out", s(&sol)]);
+        let solution = read(&sol);
+        assert_eq!(solution["verified"], true, "{algo}");
+        let reassigns = algo == "alonso-mora";
+        assert_eq!(solution["assigned_reassignable"], reassigns, "{algo}");
+        let check = |extra: Option<&str>| {
+            let mut a = vec!["check", "--instance", s(&inst), "--solution", s(&sol)];
+            a.extend(extra);
+            a.iter().map(|x| x.to_string()).collect::<Vec<_>>()
+        };
+        let (right, wrong) = if reassigns { (Some("--reassignable"), None) } else { (None, Some("--reassignable")) };
+        let report = ok(&check(right).iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(report.starts_with("ok: 4 vehicles"), "{algo}: {report}");
+        let stderr = exits(1, &check(wrong).iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(stderr.contains("assigned_reassignable: the solution says"), "{algo}: {stderr}");
+        if reassigns {
+            assert!(!moved(&instance, &solution).is_empty(), "Alonso-Mora moves an assigned request on this batch");
+        }
+    }
+}
+
+/// Defect: the checker took its holding rule from the file. An Alonso-Mora solution that moved an
+/// assigned request fails `check` without `--reassignable`, even with its flag set to false: the move
+/// itself is a request-of-another-vehicle violation.
+#[test]
+fn a_moved_assigned_request_fails_without_reassignable() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let args = ["--vehicles", "4", "--requests", "6", "--enroute", "1", "--flexibility-min", "10", "--seed", "1"];
+    let inst = generate(d, "instance.json", &args);
+    let sol = d.join("am.json");
+    ok(&["solve", "--instance", s(&inst), "--algo", "alonso-mora", "--out", s(&sol)]);
+    let (instance, solution) = (read(&inst), read(&sol));
+    let moves = moved(&instance, &solution);
+    let &(r, holder, _) = moves.first().expect("Alonso-Mora moves an assigned request on this batch");
+    let stderr = check_fails(&inst, &sol);
+    assert!(
+        stderr.contains(&format!("request {r}: request of another vehicle (held by vehicle {holder})")),
+        "{stderr}"
+    );
+    // The flag set to the default rule does not make the move legal.
+    let mut flipped = solution.clone();
+    flipped["assigned_reassignable"] = Value::from(false);
+    let f = d.join("flipped.json");
+    write(&f, &flipped);
+    let stderr = check_fails(&inst, &f);
+    assert!(stderr.contains(&format!("request {r}: request of another vehicle")), "{stderr}");
+    assert!(!stderr.contains("assigned_reassignable"), "{stderr}");
+    // And a non-reassigning solution claiming the flag is refused under the default rule.
+    let simonetto = d.join("simonetto.json");
+    ok(&["solve", "--instance", s(&inst), "--algo", "simonetto", "--out", s(&simonetto)]);
+    let mut claimed = read(&simonetto);
+    claimed["assigned_reassignable"] = Value::from(true);
+    write(&simonetto, &claimed);
+    let stderr = check_fails(&inst, &simonetto);
+    assert!(stderr.contains("assigned_reassignable: the solution says true"), "{stderr}");
+}
+
+/// `check` prints at most 20 problems and counts the rest.
+#[test]
+fn check_caps_the_problem_list() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let small = generate(d, "small.json", &["--vehicles", "2", "--requests", "2", "--seed", "1"]);
+    let big = generate(d, "big.json", &["--vehicles", "30", "--requests", "60", "--seed", "1"]);
+    let sol = d.join("big-sol.json");
+    ok(&["solve", "--instance", s(&big), "--algo", "gmomatch", "--out", s(&sol)]);
+    let stderr = check_fails(&small, &sol);
+    let first = stderr.lines().next().unwrap();
+    let n: usize = first.rsplit(": ").next().unwrap().trim_end_matches(" violation(s)").parse().unwrap();
+    assert!(n > 20, "{stderr}");
+    assert_eq!(stderr.lines().filter(|l| l.starts_with("  - ")).count(), 20, "{stderr}");
+    assert!(stderr.contains(&format!("... and {} more (the first 20 shown)", n - 20)), "{stderr}");
+}
+
+/// Exit codes: 0 ok, 1 violations, 2 bad input (including a file that is not a solution, whose
+/// `format` used to be a violation with exit 1).
+#[test]
+fn exit_codes_are_distinct() {
+    let inst = fixture("instance.json");
+    exits(0, &["check", "--instance", s(&inst), "--solution", s(&fixture("solution.json"))]);
+    exits(1, &["check", "--instance", s(&inst), "--solution", s(&fixture("broken_time.json"))]);
+    let dir = tempfile::tempdir().unwrap();
+    let mut v = read(&fixture("solution.json"));
+    v["format"] = Value::from("ridematch-instance");
+    let wrong = dir.path().join("wrong-format.json");
+    write(&wrong, &v);
+    let stderr = exits(2, &["check", "--instance", s(&inst), "--solution", s(&wrong)]);
+    assert!(stderr.contains(&format!("{}: format: expected 'ridematch-solution'", wrong.display())), "{stderr}");
+    let mut v = read(&fixture("solution.json"));
+    v["version"] = Value::from(99);
+    write(&wrong, &v);
+    let stderr = exits(2, &["check", "--instance", s(&inst), "--solution", s(&wrong)]);
+    assert!(stderr.contains("version: this build reads version 1, found 99"), "{stderr}");
+}
+
+/// Defect: a study's files were written one by one, so `tu --out DIR` with DIR/report.md a folder
+/// failed after writing DIR/summary.json. Now nothing is moved unless every target can take its file.
+#[test]
+fn tu_leaves_nothing_when_a_target_is_in_the_way() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tu");
+    std::fs::create_dir_all(out.join("report.md")).unwrap();
+    let stderr = exits(2, &["tu", "--count", "2", "--seed", "3", "--out", s(&out)]);
+    assert!(stderr.contains("report.md") && stderr.contains("in the way"), "{stderr}");
+    let left: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("report.md")], "only the folder in the way is left");
+    let siblings: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(siblings, vec![std::ffi::OsString::from("tu")], "no staging folder is left: {siblings:?}");
+    // Into a fresh folder the same run writes both files.
+    let fresh = dir.path().join("fresh");
+    ok(&["tu", "--count", "2", "--seed", "3", "--out", s(&fresh)]);
+    assert!(fresh.join("summary.json").is_file() && fresh.join("report.md").is_file());
+    let siblings = std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(siblings, 2, "tu and fresh, no staging folder");
+}

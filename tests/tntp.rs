@@ -717,3 +717,132 @@ fn real_networks_load_with_header_counts() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------------------------
+// Units in the NET spec: `tntp:DIR?time=UNIT&length=UNIT` overrides the README.
+
+use ridematch::network::tntp::UnitOverride;
+use ridematch::network::NetSpec;
+
+/// Link 3 -> 4 of `tiny` (row 7 of the net file): length 5280, free-flow time 10.
+fn street(spec: &str) -> (i64, i64, Units) {
+    let spec = NetSpec::parse(spec).unwrap();
+    let NetSpec::Tntp(dir, over) = &spec else { panic!("a TNTP spec") };
+    let t = tntp::load_dir_with(dir, *over).unwrap();
+    let (_, from, to, link) = t.network.links().nth(6).unwrap();
+    assert_eq!((from, to), (NodeId(2), NodeId(3)));
+    (link.length_m, link.free_flow_s, t.units)
+}
+
+#[test]
+fn net_spec_units_parse() {
+    let d = fixture("tiny");
+    let d = d.to_str().unwrap();
+    assert_eq!(NetSpec::parse(&format!("tntp:{d}")).unwrap(), NetSpec::Tntp(d.into(), UnitOverride::default()));
+    for (options, time, distance) in [
+        ("time=s", Some(TimeUnit::Seconds), None),
+        ("length=km", None, Some(DistanceUnit::Kilometres)),
+        ("time=h&length=mi", Some(TimeUnit::Hours), Some(DistanceUnit::Miles)),
+        ("length=ft&time=min", Some(TimeUnit::Minutes), Some(DistanceUnit::Feet)),
+        ("length=m", None, Some(DistanceUnit::Metres)),
+    ] {
+        assert_eq!(
+            NetSpec::parse(&format!("tntp:{d}?{options}")).unwrap(),
+            NetSpec::Tntp(d.into(), UnitOverride { time, distance }),
+            "{options}"
+        );
+    }
+}
+
+#[test]
+fn net_spec_bad_units_are_named() {
+    for (options, problem) in [
+        ("time=fortnight", "time 'fortnight' is not a time unit (s, min or h)"),
+        ("time=minutes", "time 'minutes' is not a time unit (s, min or h)"),
+        ("length=cubit", "length 'cubit' is not a length unit (m, km, ft or mi)"),
+        ("speed=5", "unknown option 'speed' (time or length)"),
+        ("time", "option 'time' is not KEY=VALUE"),
+        ("time=s&time=h", "time is given twice"),
+        ("", "option '' is not KEY=VALUE"),
+    ] {
+        let spec = format!("tntp:some/Town?{options}");
+        let e = NetSpec::parse(&spec).expect_err(options).to_string();
+        assert!(e.contains(&format!("network '{spec}'")) && e.contains(problem), "{options}: {e}");
+    }
+}
+
+#[test]
+fn net_spec_units_change_link_time_and_length() {
+    let d = fixture("tiny");
+    let d = d.to_str().unwrap();
+    // The README says minutes and feet: 5280 ft = 1609 m, 10 min = 600 s.
+    let (m, s, units) = street(&format!("tntp:{d}"));
+    assert_eq!((m, s), (1609, 600));
+    assert_eq!((units.time, units.distance), (TimeUnit::Minutes, DistanceUnit::Feet));
+    let (m, s, units) = street(&format!("tntp:{d}?time=s&length=m"));
+    assert_eq!((m, s), (5280, 10));
+    assert_eq!((units.time, units.distance), (TimeUnit::Seconds, DistanceUnit::Metres));
+    assert!(units.time_stated && units.distance_stated);
+    // Only the time overridden: the README's feet stay.
+    let (m, s, units) = street(&format!("tntp:{d}?time=h"));
+    assert_eq!((m, s, units.distance), (1609, 36_000, DistanceUnit::Feet));
+    let (m, _, _) = street(&format!("tntp:{d}?length=mi"));
+    assert_eq!(m, 8_497_336); // 5280 mi × 1609.344 m
+    let (m, _, _) = street(&format!("tntp:{d}?length=km"));
+    assert_eq!(m, 5_280_000);
+}
+
+/// The `network` verb reports the free-flow speeds, which the units move.
+#[test]
+fn network_verb_reports_speeds_under_the_spec_units() {
+    let d = fixture("tiny");
+    let speeds = |spec: String| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ridematch"))
+            .args(["network", "--network", &spec])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["free_flow_speed_kmh"].clone()
+    };
+    let base = speeds(format!("tntp:{}", d.display()));
+    let fast = speeds(format!("tntp:{}?time=s", d.display()));
+    let (b, f) = (base["median"].as_f64().unwrap(), fast["median"].as_f64().unwrap());
+    assert!(b > 5.0 && b < 100.0, "{base}");
+    // Seconds instead of minutes: every time 60 × shorter (up to the rounding to whole seconds).
+    assert!((f / b - 60.0).abs() < 3.0, "{base} {fast}");
+}
+
+/// A path too long for the oracle's tables is named by 1-based TNTP node numbers and the net file.
+#[test]
+fn path_overflow_names_tntp_nodes_and_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = dir.path().join("Long_net.tntp");
+    // Two links of 5·10^7 min = 3·10^9 s each: each fits, the path 1 -> 2 -> 3 does not.
+    std::fs::write(
+        &net,
+        "<NUMBER OF ZONES> 0\n<NUMBER OF NODES> 3\n<FIRST THRU NODE> 1\n<NUMBER OF LINKS> 2\n<END OF METADATA>\n\
+         1 2 100 10 50000000 0 4 0 0 1 ;\n2 3 100 10 50000000 0 4 0 0 1 ;\n",
+    )
+    .unwrap();
+    let spec = format!("tntp:{}", dir.path().display());
+    let loaded = NetSpec::parse(&spec).unwrap().load().unwrap();
+    let e = loaded.oracle().expect_err("the path overflows").to_string();
+    let file = net.display().to_string();
+    assert!(e.contains(&file) && e.contains("from TNTP node 1 to TNTP node 3"), "{e}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ridematch"))
+        .args(["network", "--network", &spec])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(&file) && stderr.contains("from TNTP node 1 to TNTP node 3"), "{stderr}");
+}
+
+/// A byte-order mark before a README's first line does not hide its `## Units` heading.
+#[test]
+fn a_byte_order_mark_in_the_readme_is_skipped() {
+    let p = Path::new("README.md");
+    let u = parse_units(p, "\u{feff}## Units\nTime: seconds\nDistance: km\n").unwrap();
+    assert_eq!((u.time, u.distance), (TimeUnit::Seconds, DistanceUnit::Kilometres));
+}

@@ -8,10 +8,11 @@
 //!
 //! Every problem is an [`SolverError::Parse`] naming the 1-based line (or [`SolverError::Io`]); nothing panics.
 //!
-//! A size header never drives an allocation by itself: it must fit a fixed limit ([`MAX_DENSE`] for a
-//! dense size, [`MAX_SIZE`] for a sparse size or a vertex count) and what the file can hold (every
-//! number takes at least two bytes with its separator, so a file of `B` bytes holds at most
-//! `(B + 1) / 2` numbers: a dense file needs `n²` of them after the size, an edge list `3m`).
+//! A size header never drives an allocation by itself: a dense size must be at most [`MAX_DENSE`], a
+//! sparse size or a vertex count at most [`MAX_SIZE`] (rows and vertices cost memory in the solvers
+//! whether or not the file mentions them), and costs and edges are reserved only up to what the file can
+//! hold (every number takes at least two bytes with its separator), growing as the data arrives; a
+//! header that promises more than the file gives is a "file ends early" error at the last line.
 
 use crate::assignment::{cost_limit, SparseCosts};
 use crate::error::{Result, SolverError};
@@ -114,19 +115,10 @@ pub const MAX_DENSE: usize = 1 << 15;
 /// header beyond a million is taken as corrupt.
 pub const MAX_SIZE: usize = 1_000_000;
 
-/// Refuses a header that promises `count` numbers (`what`) when the whole file, `bytes` long, can hold
-/// fewer.
-fn fits(line: usize, count: u64, bytes: usize, what: &str) -> Result<()> {
-    let room = (bytes as u64).div_ceil(2);
-    if count > room {
-        return Err(SolverError::Parse {
-            line,
-            message: format!(
-                "the header promises {count} {what}, but a file of {bytes} bytes holds at most {room} numbers"
-            ),
-        });
-    }
-    Ok(())
+/// The most numbers a text of `bytes` bytes can hold: each takes at least two bytes with its separator.
+/// Vectors are reserved up to this, never up to what a header promises, and grow as data arrives.
+fn room(bytes: usize) -> usize {
+    bytes.div_ceil(2)
 }
 
 /// Parses an OR-Library dense assignment file. Complexity O(file length).
@@ -144,9 +136,8 @@ pub fn parse_orlib_dense(text: &str) -> Result<DenseAssignment> {
     let mut t = Tokens::new(text);
     let (line, n) = t.int("the size n")?;
     let n = size(line, n, "size n", MAX_DENSE)?;
-    fits(line, (n * n) as u64, text.len(), "costs (n²)")?;
     let limit = cost_limit(n, n);
-    let mut costs = Vec::with_capacity(n * n);
+    let mut costs = Vec::with_capacity((n * n).min(room(text.len())));
     for k in 0..n * n {
         let (line, c) = t.int(&format!("cost {} of {} (row {}, column {})", k + 1, n * n, k / n + 1, k % n + 1))?;
         costs.push(bounded(line, c, limit, "cost")?);
@@ -219,9 +210,8 @@ pub fn parse_edge_list(text: &str) -> Result<WeightedGraph> {
     let n = size(line, n, "vertex count n", MAX_SIZE)?;
     let (line, m) = t.int("the edge count m")?;
     let m = size(line, m, "edge count m", usize::MAX)?;
-    fits(line, (m as u64).saturating_mul(3), text.len(), "numbers (3 per edge)")?;
     let limit = weight_limit(n);
-    let mut edges = Vec::with_capacity(m.min(1 << 24));
+    let mut edges = Vec::with_capacity(m.min(room(text.len()) / 3));
     for k in 0..m {
         let mut vertex = |what: &str| -> Result<(usize, usize)> {
             let (line, v) = t.int(&format!("{what} of edge {} of {m}", k + 1))?;

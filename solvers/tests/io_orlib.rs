@@ -99,3 +99,25 @@ fn orlib_every_instance() {
         eprintln!("assignp{n}: optimum {} in {secs:.4} s", a.total_cost);
     }
 }
+
+/// Size headers are bounded by fixed limits and never reserve beyond what the text holds (these headers
+/// used to drive allocations of 8 to 34 GB until the process aborted): a refusal at the header, or a
+/// "file ends early" at the last line.
+#[test]
+fn size_headers_are_bounded() {
+    use ridematch_solvers::io::{MAX_DENSE, MAX_SIZE};
+    // Dense: 900 million costs promised by a 10-byte file end early at once, without reserving them.
+    let (line, msg) = line_of(parse_orlib_dense("30000\n1 2\n"));
+    assert!(line == 2 && msg.contains("file ends early: expected cost 3 of 900000000"), "{msg}");
+    assert!(line_of(parse_orlib_dense(&format!("{}\n", MAX_DENSE + 1))).1.contains("too large"));
+    // Sparse and edge lists: the row or vertex count is capped.
+    let (line, msg) = line_of(parse_orlib_sparse("4294967294\n1 1 1\n"));
+    assert!(line == 1 && msg.contains(&format!("size n 4294967294 is too large (limit {MAX_SIZE})")), "{msg}");
+    assert!(parse_orlib_sparse(&format!("{MAX_SIZE}\n1 1 1\n")).is_ok());
+    assert!(line_of(parse_edge_list("4294967294 0\n")).1.contains("vertex count n 4294967294 is too large"));
+    assert!(line_of(parse_edge_list("100000000 0\n")).1.contains("too large"));
+    assert!(parse_edge_list(&format!("{MAX_SIZE} 0\n")).is_ok());
+    // A huge edge count in a short file ends early, without reserving the edges.
+    let (line, msg) = line_of(parse_edge_list("3 100000000000\n0 1 1\n"));
+    assert!(line == 2 && msg.contains("file ends early: expected first vertex of edge 2 of 100000000000"), "{msg}");
+}

@@ -399,7 +399,7 @@ fn white_space_around_a_net_spec_is_refused_everywhere() {
     assert!(text.contains("\"network\": \"grid:3x3\""));
     let path = dir.path().join("spaced.json");
     std::fs::write(&path, text.replace("\"grid:3x3\"", "\"grid:3x3 \"")).unwrap();
-    let msg = load_instance(&path).err().expect("a spaced spec is refused").to_string();
+    let msg = load_instance(&path).expect_err("a spaced spec is refused").to_string();
     assert_mentions(&msg, &[path.to_str().unwrap(), "network", "leading or trailing white space"]);
 }
 
@@ -412,7 +412,7 @@ fn missing_tntp_folder_names_the_instance_and_the_field() {
     let path = dir.path().join("tntp.json");
     std::fs::write(&path, text.replace("\"grid:3x3\"", "\"tntp:/nowhere/Town\"")).unwrap();
     let p = path.to_str().unwrap();
-    let msg = load_instance(&path).err().expect("no such folder").to_string();
+    let msg = load_instance(&path).expect_err("no such folder").to_string();
     assert_mentions(&msg, &[&format!("{p}: network: "), "/nowhere/Town"]);
     let sol = cli_fixture("solution.json");
     let (code, stderr) = fails(&["check", "--instance", p, "--solution", sol.to_str().unwrap()]);

@@ -63,11 +63,12 @@ fn bad_input_names_file_and_line() {
     std::fs::write(&f, "4 2\n0 1 5\n1 2 x\n").unwrap();
     let (code, _, err) = ridematch(&["match", f.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(err.contains("bad.txt") && err.contains("line 3"), "{err}");
+    // `FILE:LINE: problem`, as every text-file error of ridematch.
+    assert!(err.contains("bad.txt:3: weight of edge 2 of 2 `x` is not an integer"), "{err}");
     std::fs::write(&f, "3\n1 2 3\n4 5\n").unwrap();
     let (code, _, err) = ridematch(&["assign", f.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(err.contains("bad.txt") && err.contains("line"), "{err}");
+    assert!(err.contains("bad.txt:3: file ends early"), "{err}");
     let (code, _, err) = ridematch(&["assign", f.to_str().unwrap(), "--format", "csv"]);
     assert_eq!(code, 2);
     assert!(err.contains("--format"), "{err}");

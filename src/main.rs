@@ -266,13 +266,13 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let holding = if reassignable { Holding::Reassignable } else { Holding::Own };
             let report = check_solution(&inst, &sol, holding);
             if report.ok() {
-                println!(
+                say(&format!(
                     "ok: {} vehicles, {} of {} pool requests served, total route duration {} s",
                     inst.vehicles().len(),
                     report.served.len(),
                     inst.pool().len(),
                     report.total_route_duration_s
-                );
+                ))?;
                 Ok(ExitCode::SUCCESS)
             } else {
                 let n = report.problems.len();
@@ -310,7 +310,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                         "links": links, "median": median, "aggregate": aggregate,
                     })),
             });
-            println!("{}", serde_json::to_string_pretty(&json)?);
+            say(&serde_json::to_string_pretty(&json)?)?;
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -354,7 +354,7 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
         "algorithms": cfg.algorithms.len(),
         "files": files,
     });
-    println!("{}", serde_json::to_string_pretty(&json)?);
+    say(&serde_json::to_string_pretty(&json)?)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -402,7 +402,7 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
         write_atomic(&dir.join("report.md"), report.as_bytes())
     })?;
     let c = &summary.counts;
-    println!(
+    say(&format!(
         "{} instances in {runtime_s:.1} s: Lemma 1 {}, LP = exact {}, integral after tie-break {}, \
          fractional without {}; trip LP fractional {} of {}; vehicle-graph LP fractional {} of {} -> {}",
         c.instances,
@@ -415,7 +415,7 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
         c.vehicle_lp_fractional,
         c.vehicle_graphs,
         a.out.display()
-    );
+    ))?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -474,7 +474,7 @@ fn assign(file: &std::path::Path, format: AssignFormat) -> anyhow::Result<ExitCo
         "assignment": a.pairs(),
         "solve_seconds": secs,
     });
-    println!("{json}");
+    say(&json.to_string())?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -493,7 +493,7 @@ fn match_file(file: &std::path::Path, max_cardinality: bool) -> anyhow::Result<E
         "pairs": m.pairs(),
         "solve_seconds": secs,
     });
-    println!("{json}");
+    say(&json.to_string())?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -511,10 +511,21 @@ fn solver_error(file: &std::path::Path, e: ridematch_solvers::SolverError) -> ri
     }
 }
 
+/// Writes `text` and a line end to standard output. A closed pipe (`ridematch ... | head`) ends the
+/// output quietly instead of panicking; any other write error is reported.
+fn say(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e).context("standard output"),
+        _ => Ok(()),
+    }
+}
+
 fn emit<T: serde::Serialize>(out: Option<&std::path::Path>, value: &T) -> anyhow::Result<ExitCode> {
     match out {
         Some(path) => write_json(path, value)?,
-        None => println!("{}", serde_json::to_string_pretty(value)?),
+        None => say(&serde_json::to_string_pretty(value)?)?,
     }
     Ok(ExitCode::SUCCESS)
 }

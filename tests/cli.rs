@@ -397,3 +397,20 @@ fn tu_leaves_nothing_when_a_target_is_in_the_way() {
     let siblings = std::fs::read_dir(dir.path()).unwrap().count();
     assert_eq!(siblings, 2, "tu and fresh, no staging folder");
 }
+
+/// A closed standard output (`ridematch ... | head`) ends the output quietly: no panic.
+#[test]
+fn a_closed_pipe_is_not_a_panic() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ridematch"))
+        .args(["generate", "batch", "--vehicles", "50", "--requests", "50", "--seed", "1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before anything is written
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+}

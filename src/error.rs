@@ -75,7 +75,8 @@ pub enum Error {
         /// The largest time (s) or length (m) a path may have.
         limit: u32,
     },
-    /// Several values are invalid (every problem of an instance is reported at once).
+    /// Several values are invalid (every problem of an instance is found at once; the message shows the
+    /// first [`MAX_SHOWN_PROBLEMS`] and counts the rest).
     #[error("{}", Problems(.0))]
     Many(Vec<Error>),
     /// An error inside a file: the file, then the error.
@@ -90,11 +91,18 @@ pub enum Error {
 
 struct Problems<'a>(&'a [Error]);
 
+/// Most problems an [`Error::Many`] shows; the rest are counted.
+pub const MAX_SHOWN_PROBLEMS: usize = 20;
+
 impl fmt::Display for Problems<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} problem{}", self.0.len(), if self.0.len() == 1 { "" } else { "s" })?;
-        for e in self.0 {
+        let n = self.0.len();
+        write!(f, "{n} problem{}", if n == 1 { "" } else { "s" })?;
+        for e in self.0.iter().take(MAX_SHOWN_PROBLEMS) {
             write!(f, "\n  - {e}")?;
+        }
+        if n > MAX_SHOWN_PROBLEMS {
+            write!(f, "\n  ... and {} more (the first {MAX_SHOWN_PROBLEMS} shown)", n - MAX_SHOWN_PROBLEMS)?;
         }
         Ok(())
     }

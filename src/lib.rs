@@ -42,4 +42,4 @@ pub mod report;
 pub mod routing;
 pub mod study;
 
-pub use error::{Error, ErrorKind};
+pub use error::{Error, ErrorKind, MAX_SHOWN_PROBLEMS};

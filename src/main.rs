@@ -240,7 +240,7 @@ fn exit_code(e: &anyhow::Error) -> u8 {
 }
 
 /// Most problems `check` prints; the rest are counted.
-const MAX_PRINTED_PROBLEMS: usize = 20;
+const MAX_PRINTED_PROBLEMS: usize = ridematch::MAX_SHOWN_PROBLEMS;
 
 /// The error and its causes, joined by `: `, leaving out a cause whose text the message already holds
 /// (the library's errors print their source themselves).

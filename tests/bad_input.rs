@@ -597,3 +597,24 @@ fn write_dir_moves_all_files_or_none() {
     assert_eq!(std::fs::read_to_string(out.join("old.txt")).unwrap(), "kept");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "only study: no staging folder");
 }
+
+/// An instance with many problems reports their count and the first 20, not every one.
+#[test]
+fn many_instance_problems_are_capped() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("many.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_ridematch"))
+        .args(["generate", "batch", "--vehicles", "2", "--requests", "30", "--network", "grid:4x4", "--seed", "1"])
+        .args(["--out", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for r in v["requests"].as_array_mut().unwrap() {
+        r["pax"] = serde_json::Value::from(0);
+    }
+    std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
+    let msg = load_instance(&path).expect_err("pax 0 everywhere").to_string();
+    assert_mentions(&msg, &["30 problems", "... and 10 more (the first 20 shown)"]);
+    assert_eq!(msg.lines().filter(|l| l.starts_with("  - ")).count(), 20, "{msg}");
+}

@@ -127,6 +127,14 @@ pub fn write_dir<T>(
         let p = p.to_path_buf();
         move |source| Error::Io { path: p, source }
     };
+    // `.`, `..` or `x/..` have no name of their own: take the folder they stand for.
+    let resolved;
+    let dir = if dir.file_name().is_none() {
+        resolved = dir.canonicalize().map_err(io(dir))?;
+        resolved.as_path()
+    } else {
+        dir
+    };
     let name = dir.file_name().ok_or_else(|| Error::invalid(dir.display().to_string(), "not a folder name"))?;
     let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     if dir.exists() && !dir.is_dir() {

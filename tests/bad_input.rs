@@ -618,3 +618,18 @@ fn many_instance_problems_are_capped() {
     assert_mentions(&msg, &["30 problems", "... and 10 more (the first 20 shown)"]);
     assert_eq!(msg.lines().filter(|l| l.starts_with("  - ")).count(), 20, "{msg}");
 }
+
+/// `write_dir` into `DIR/..`-style paths, which have no file name of their own, writes into the folder
+/// they stand for.
+#[test]
+fn write_dir_into_a_dot_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let dotted = sub.join("..");
+    let ((), files) =
+        ridematch::io::write_dir(&dotted, |d| ridematch::io::write_atomic(&d.join("x.txt"), b"x")).unwrap();
+    let target = dir.path().canonicalize().unwrap().join("x.txt");
+    assert_eq!(files, vec![target.clone()]);
+    assert_eq!(std::fs::read_to_string(target).unwrap(), "x");
+}

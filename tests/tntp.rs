@@ -846,3 +846,37 @@ fn a_byte_order_mark_in_the_readme_is_skipped() {
     let u = parse_units(p, "\u{feff}## Units\nTime: seconds\nDistance: km\n").unwrap();
     assert_eq!((u.time, u.distance), (TimeUnit::Seconds, DistanceUnit::Kilometres));
 }
+
+/// The units docs/networks.md recommends for each shared network give urban free-flow speeds (median
+/// and aggregate in 20–60 km/h), and the defaults do not for Berlin and Sioux Falls.
+#[test]
+fn recommended_units_give_urban_speeds_on_the_shared_networks() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/tntp");
+    if !root.is_dir() {
+        assert!(std::env::var_os("CI").is_none(), "CI is set but the TNTP data folder {} is missing", root.display());
+        eprintln!("skipping: no data folder at {}", root.display());
+        return;
+    }
+    let speeds = |name: &str, options: &str| {
+        let spec = format!("tntp:{}{options}", root.join(name).display());
+        let loaded = NetSpec::parse(&spec).unwrap().load().unwrap();
+        let (_, median, aggregate) = ridematch::network::free_flow_speeds(&loaded.network).unwrap();
+        (median, aggregate)
+    };
+    // 20–60 km/h, with a tolerance for Sioux Falls' 60 km/h exactly.
+    let urban = |(m, a): (f64, f64)| [m, a].iter().all(|s| (20.0..=60.0 + 1e-6).contains(s));
+    for (name, recommended) in [
+        ("Anaheim", ""),
+        ("Berlin-Friedrichshain", "?time=s&length=ft"),
+        ("Berlin-Mitte-Center", "?time=s&length=ft"),
+        ("Berlin-Prenzlauerberg-Center", "?time=s&length=ft"),
+        ("Berlin-Tiergarten", "?time=s&length=ft"),
+        ("SiouxFalls", "?length=km"),
+    ] {
+        let s = speeds(name, recommended);
+        assert!(urban(s), "{name}{recommended}: {s:?} km/h");
+        if !recommended.is_empty() {
+            assert!(!urban(speeds(name, "")), "{name}: the default units already give urban speeds");
+        }
+    }
+}

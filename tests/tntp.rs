@@ -648,14 +648,20 @@ fn header_value(text: &str, tag: &str) -> Option<usize> {
     text.lines().find_map(|l| l.trim().strip_prefix(tag)).and_then(|v| v.trim().parse().ok())
 }
 
+/// The folder of the shared TNTP networks, or `None` (with a note) outside CI when it is missing.
+fn shared_tntp(test: &str) -> Option<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/tntp");
+    if root.is_dir() {
+        return Some(root);
+    }
+    assert!(std::env::var_os("CI").is_none(), "CI is set but the TNTP data folder {} is missing", root.display());
+    eprintln!("skipping {test}: no data folder at {}", root.display());
+    None
+}
+
 #[test]
 fn real_networks_load_with_header_counts() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/tntp");
-    if !root.is_dir() {
-        assert!(std::env::var_os("CI").is_none(), "CI is set but the TNTP data folder {} is missing", root.display());
-        eprintln!("skipping real_networks_load_with_header_counts: no data folder at {}", root.display());
-        return;
-    }
+    let Some(root) = shared_tntp("real_networks_load_with_header_counts") else { return };
     for (name, nodes, links, zones) in REAL {
         let dir = root.join(name);
         let t = load_dir(&dir).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -851,12 +857,7 @@ fn a_byte_order_mark_in_the_readme_is_skipped() {
 /// and aggregate in 20–60 km/h), and the defaults do not for Berlin and Sioux Falls.
 #[test]
 fn recommended_units_give_urban_speeds_on_the_shared_networks() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/tntp");
-    if !root.is_dir() {
-        assert!(std::env::var_os("CI").is_none(), "CI is set but the TNTP data folder {} is missing", root.display());
-        eprintln!("skipping: no data folder at {}", root.display());
-        return;
-    }
+    let Some(root) = shared_tntp("recommended_units_give_urban_speeds_on_the_shared_networks") else { return };
     let speeds = |name: &str, options: &str| {
         let spec = format!("tntp:{}{options}", root.join(name).display());
         let loaded = NetSpec::parse(&spec).unwrap().load().unwrap();

@@ -7,6 +7,12 @@
 //! - Weighted edge list: first line `n m`, then `m` lines `u v w` (0-based vertices, integer weights).
 //!
 //! Every problem is an [`SolverError::Parse`] naming the 1-based line (or [`SolverError::Io`]); nothing panics.
+//!
+//! A size header never drives an allocation by itself: a dense size must be at most [`MAX_DENSE`], a
+//! sparse size or a vertex count at most [`MAX_SIZE`] (rows and vertices cost memory in the solvers
+//! whether or not the file mentions them), and costs and edges are reserved only up to what the file can
+//! hold (every number takes at least two bytes with its separator), growing as the data arrives; a
+//! header that promises more than the file gives is a "file ends early" error at the last line.
 
 use crate::assignment::{cost_limit, SparseCosts};
 use crate::error::{Result, SolverError};
@@ -103,9 +109,17 @@ fn no_trailing(tokens: &mut Tokens<'_>) -> Result<()> {
 }
 
 /// Largest dense size accepted (about 8 GiB of costs): a size beyond it is a corrupt header.
-const MAX_DENSE: usize = 1 << 15;
-/// Largest vertex / row count accepted from a file header.
-const MAX_SIZE: usize = (u32::MAX - 1) as usize;
+pub const MAX_DENSE: usize = 1 << 15;
+/// Largest sparse size `n` and vertex count `n` accepted from a file header: rows or vertices the file
+/// never mentions still cost memory in the solvers (about 130 bytes per vertex in the matching code), so a
+/// header beyond a million is taken as corrupt.
+pub const MAX_SIZE: usize = 1_000_000;
+
+/// The most numbers a text of `bytes` bytes can hold: each takes at least two bytes with its separator.
+/// Vectors are reserved up to this, never up to what a header promises, and grow as data arrives.
+fn room(bytes: usize) -> usize {
+    bytes.div_ceil(2)
+}
 
 /// Parses an OR-Library dense assignment file. Complexity O(file length).
 ///
@@ -123,7 +137,7 @@ pub fn parse_orlib_dense(text: &str) -> Result<DenseAssignment> {
     let (line, n) = t.int("the size n")?;
     let n = size(line, n, "size n", MAX_DENSE)?;
     let limit = cost_limit(n, n);
-    let mut costs = Vec::with_capacity(n * n);
+    let mut costs = Vec::with_capacity((n * n).min(room(text.len())));
     for k in 0..n * n {
         let (line, c) = t.int(&format!("cost {} of {} (row {}, column {})", k + 1, n * n, k / n + 1, k % n + 1))?;
         costs.push(bounded(line, c, limit, "cost")?);
@@ -195,9 +209,9 @@ pub fn parse_edge_list(text: &str) -> Result<WeightedGraph> {
     let (line, n) = t.int("the vertex count n")?;
     let n = size(line, n, "vertex count n", MAX_SIZE)?;
     let (line, m) = t.int("the edge count m")?;
-    let m = size(line, m, "edge count m", MAX_SIZE)?;
+    let m = size(line, m, "edge count m", usize::MAX)?;
     let limit = weight_limit(n);
-    let mut edges = Vec::with_capacity(m.min(1 << 24));
+    let mut edges = Vec::with_capacity(m.min(room(text.len()) / 3));
     for k in 0..m {
         let mut vertex = |what: &str| -> Result<(usize, usize)> {
             let (line, v) = t.int(&format!("{what} of edge {} of {m}", k + 1))?;

@@ -69,9 +69,9 @@ pub enum Error {
     #[error("network: the shortest path from node {} to node {} exceeds {limit} s or {limit} m", from.0, to.0)]
     PathOverflow {
         /// Where the path starts.
-        from: crate::model::NodeId,
+        from: crate::ids::NodeId,
         /// Where it ends.
-        to: crate::model::NodeId,
+        to: crate::ids::NodeId,
         /// The largest time (s) or length (m) a path may have.
         limit: u32,
     },

@@ -81,10 +81,11 @@ impl TravelTimes {
                 .map(|(chunk, ((tchunk, dchunk), lchunk))| {
                     let csr = &csr;
                     s.spawn(move || {
-                        let mut heap = BinaryHeap::new();
+                        let (mut heap, mut key) = (BinaryHeap::new(), Vec::new());
                         let rows = tchunk.chunks_mut(n).zip(dchunk.chunks_mut(n)).zip(lchunk.chunks_mut(n));
                         for (k, ((trow, drow), lrow)) in rows.enumerate() {
-                            csr.dijkstra(chunk * rows_per + k, Row { time: trow, dist: drow, last: lrow }, &mut heap)?;
+                            let row = Row { time: trow, dist: drow, last: lrow };
+                            csr.dijkstra(chunk * rows_per + k, row, &mut heap, &mut key)?;
                         }
                         Ok(())
                     })
@@ -237,12 +238,17 @@ impl Csr {
 
     /// Dijkstra from `source` on `(time, length)` in lexicographic order, filling the source's row of
     /// each table.
-    fn dijkstra(&self, source: usize, row: Row<'_>, heap: &mut BinaryHeap<Reverse<(u64, u32)>>) -> Result<(), Error> {
+    fn dijkstra(
+        &self,
+        source: usize,
+        row: Row<'_>,
+        heap: &mut BinaryHeap<Reverse<(u64, u32)>>,
+        key: &mut Vec<u64>,
+    ) -> Result<(), Error> {
         let Row { time, dist, last } = row;
         // Time and length packed into one key: time in the high 32 bits.
-        let mut key = vec![u64::MAX; time.len()];
-        // The link of the best path found so far into each node.
-        let mut via = vec![NONE; time.len()];
+        key.clear();
+        key.resize(time.len(), u64::MAX);
         heap.clear();
         key[source] = 0;
         heap.push(Reverse((0, source as u32)));
@@ -253,7 +259,6 @@ impl Csr {
             }
             time[u] = (k >> 32) as u32;
             dist[u] = (k & 0xFFFF_FFFF) as u32;
-            last[u] = via[u];
             if u != source && !self.through[u] {
                 continue;
             }
@@ -274,7 +279,8 @@ impl Csr {
                 let nk = (t << 32) | l;
                 if nk < key[v] {
                     key[v] = nk;
-                    via[v] = self.id[e];
+                    // The best path's last link so far; final once `v` is settled.
+                    last[v] = self.id[e];
                     heap.push(Reverse((nk, v as u32)));
                 }
             }

@@ -1,7 +1,12 @@
-//! The validated batch: building an [`Instance`] from its file form. Validation runs every existing
+//! The validated batch: building an [`Instance`] from its file form, or from a live state (the
+//! simulator's, [`build_live_batch`]). Validation runs every existing
 //! plan through the one schedule checker ([`crate::routing::schedule`]), so it lives here, above both
 //! the model and the routing kernel: the layers are `ids`/`units` → `network` → `model` → `routing` →
 //! `batch` → `check`, `matching`, `generate`, `study`, and no layer imports one above it.
+
+mod live;
+
+pub use live::{build_live_batch, IdMap, Lateness, LiveBatch, LiveRequest, LiveVehicle};
 
 use crate::model::{Instance, InstanceFile, RequestId, Seconds, VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION};
 use crate::network::TravelTimes;

@@ -1,0 +1,90 @@
+//! Batches from a live state (`batch::build_live_batch`): keys map to dense ids and back, and a
+//! committed plan made late by congestion has its windows widened, the lateness recorded, and the
+//! batch stays valid (worked by hand on a line of four nodes, 20 s a link).
+
+use ridematch::batch::{build_live_batch, Lateness, LiveRequest, LiveVehicle};
+use ridematch::model::{NodeId, RequestId, StopKind, VehicleId};
+use ridematch::network::{grid, TravelTimes};
+use ridematch::routing::{check_plan, Holding};
+use std::sync::Arc;
+
+fn request(key: u32, o: u32, d: u32, e: i64, q: i64, l: i64, h: i64) -> LiveRequest {
+    LiveRequest {
+        key,
+        origin: NodeId(o),
+        destination: NodeId(d),
+        request_time: e,
+        earliest_departure: e,
+        latest_departure: q,
+        latest_arrival: l,
+        pax: 1,
+        direct_s: h,
+    }
+}
+
+fn vehicle(key: u32, anchor: u32, t: i64, assigned: Vec<u32>, plan: Vec<(u32, StopKind)>) -> LiveVehicle {
+    LiveVehicle { key, capacity: 4, anchor: NodeId(anchor), anchor_time: t, onboard: Vec::new(), assigned, plan }
+}
+
+#[test]
+fn keys_become_dense_ids_and_map_back() {
+    let oracle = Arc::new(TravelTimes::free_flow(&grid(1, 4)).unwrap());
+    let reqs = [
+        request(10, 0, 3, 100, 400, 500, 60),
+        request(3, 1, 2, 100, 400, 500, 20),
+        request(7, 2, 0, 100, 400, 500, 40),
+    ];
+    let plan = vec![(7, StopKind::Pickup), (7, StopKind::Dropoff)];
+    let vehs = [vehicle(5, 1, 100, vec![7], plan.clone()), vehicle(2, 3, 100, vec![], vec![])];
+    let b = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, oracle).unwrap();
+    assert!(b.lateness.is_empty());
+    // Requests in key order: 3 → 0, 7 → 1, 10 → 2; vehicles in the order given.
+    assert_eq!(
+        [b.ids.request_key(RequestId(0)), b.ids.request_key(RequestId(1)), b.ids.request_key(RequestId(2))],
+        [3, 7, 10]
+    );
+    assert_eq!((b.ids.request_id(10), b.ids.request_id(4)), (Some(RequestId(2)), None));
+    assert_eq!((b.ids.vehicle_key(VehicleId(0)), b.ids.vehicle_key(VehicleId(1))), (5, 2));
+    assert_eq!(b.instance.pool(), &[RequestId(0), RequestId(2)]);
+    assert_eq!(b.ids.plan_keys(&b.instance.vehicle(VehicleId(0)).plan), plan);
+    assert_eq!(b.instance.direct_time(RequestId(2)), 60, "H_r is the frozen one");
+}
+
+#[test]
+fn a_plan_made_late_by_congestion_widens_its_windows() {
+    // Vehicle at node 0 at t = 100 holds request 7 (node 1 → node 3, H = 40, q = 125, l = 170). Free flow:
+    // pickup at 120, drop-off at 160, on time. With every link at 40 s: pickup at 140 (15 s late) and
+    // drop-off at 220 (50 s late).
+    let net = grid(1, 4);
+    let free = Arc::new(TravelTimes::free_flow(&net).unwrap());
+    let slow: Vec<i64> = net.free_flow_times().iter().map(|t| 2 * t).collect();
+    let slow = Arc::new(TravelTimes::build(&net, &slow).unwrap());
+    let reqs = [request(7, 1, 3, 100, 125, 170, 40)];
+    let vehs = [vehicle(0, 0, 100, vec![7], vec![(7, StopKind::Pickup), (7, StopKind::Dropoff)])];
+    assert!(build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, free).unwrap().lateness.is_empty());
+    let b = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, slow).unwrap();
+    assert_eq!(
+        b.lateness,
+        [
+            Lateness { request: 7, kind: StopKind::Pickup, late_s: 15 },
+            Lateness { request: 7, kind: StopKind::Dropoff, late_s: 50 }
+        ]
+    );
+    let r = b.instance.request(RequestId(0));
+    assert_eq!((r.latest_departure, r.latest_arrival), (140, 220));
+    let v = b.instance.vehicle(VehicleId(0));
+    let s = check_plan(&b.instance, v.id, &v.plan, Holding::Own).expect("the status quo is feasible");
+    assert_eq!(s.times, [140, 220]);
+}
+
+#[test]
+fn an_inconsistent_state_is_an_error_naming_it() {
+    let oracle = Arc::new(TravelTimes::free_flow(&grid(1, 4)).unwrap());
+    let twice = [request(1, 0, 3, 100, 400, 500, 60), request(1, 1, 2, 100, 400, 500, 20)];
+    let e = build_live_batch("grid:1x4", 100, 0, &twice, &[], oracle.clone()).unwrap_err().to_string();
+    assert!(e.contains("request key 1 given twice"), "{e}");
+    let reqs = [request(1, 0, 3, 100, 400, 500, 60)];
+    let vehs = [vehicle(9, 0, 100, vec![2], vec![(2, StopKind::Pickup), (2, StopKind::Dropoff)])];
+    let e = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, oracle).unwrap_err().to_string();
+    assert!(e.contains("live vehicle 9") && e.contains("unknown request key 2"), "{e}");
+}

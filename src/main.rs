@@ -299,7 +299,16 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     let (oracle, sampler) = network_and_demand(&a.network, "auto")?;
     let cfg = tu::TuConfig { count: a.count, seed: a.seed, network: a.network.clone(), ..tu::TuConfig::default() };
-    let summary = tu::tu_study(&cfg, &oracle, &sampler)?;
+    // A progress bar on a terminal only; the study reports through the callback and does no I/O.
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let style = indicatif::ProgressStyle::with_template("tu {bar:40} {pos}/{len} instances, {elapsed} (eta {eta})")
+            .expect("a valid template");
+        indicatif::ProgressBar::new(a.count as u64).with_style(style)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let summary = tu::tu_study(&cfg, &oracle, &sampler, &mut |done, _| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
     let runtime_s = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(&a.out).with_context(|| format!("--out: cannot create {}", a.out.display()))?;
     let mut json = serde_json::to_value(&summary)?;
@@ -317,11 +326,13 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
     let c = &summary.counts;
     println!(
         "{} instances in {runtime_s:.1} s: Lemma 1 {}, LP = exact {}, integral after tie-break {}, \
-         fractional without {}; trip LP fractional {} of {}; vehicle-graph LP fractional {} of {} -> {}",
+         certified after rounding {}, fractional without {}; trip LP fractional {} of {}; vehicle-graph LP \
+         fractional {} of {} -> {}",
         c.instances,
         c.lemma1_holds,
         c.lp_equals_exact,
         c.integral_after_tiebreak,
+        c.certified_after_rounding,
         c.fractional_without_tiebreak,
         c.trip_lp_fractional,
         c.trip_lp_checked,

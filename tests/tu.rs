@@ -1,6 +1,12 @@
 //! `ridematch tu` (SPEC §5, §8): the summary's keys and the facts Lemma 1 promises on every generated
 //! Step-1 instance, determinism for a seed, and clear errors for bad arguments.
 
+#[path = "common/nets.rs"]
+#[allow(dead_code)]
+mod nets;
+
+use ridematch::network::downtown;
+use ridematch::study::tu::{tu_instance, TuConfig};
 use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -74,4 +80,20 @@ fn bad_arguments_are_refused_with_a_message() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
     assert!(!dir.path().join("summary.json").exists(), "nothing written on error");
+}
+
+/// Instance 53 of `ridematch tu --count 100 --seed 3` (18 vehicles, 13 requests, 171 links): at clarabel's
+/// default tolerance (1e-8) the tie-broken phase 2 ended 1.06e-4 off its vertex, so it counted as not
+/// integral after the tie-break (99 of 100). At the tightened tolerance it lands on its vertex, and the
+/// rounded point is certified optimal by integral duals.
+#[test]
+fn seed_3_instance_53_lands_on_its_vertex_and_is_certified() {
+    let net = nets::net_for("downtown", &downtown());
+    let cfg = TuConfig { count: 100, seed: 3, ..TuConfig::default() };
+    let r = tu_instance(&cfg, &net.oracle, &net.gravity, 53).unwrap();
+    assert_eq!((r.vehicles, r.requests, r.assignment.links), (18, 13, 171), "the instance of the report");
+    let a = &r.assignment;
+    assert!(a.tiebreak_max_deviation < 1e-6, "{a:?}");
+    assert!(a.integral_after_tiebreak && a.certified_after_rounding && a.lp_equals_exact, "{a:?}");
+    assert_eq!((a.exact_cardinality, a.exact_cost), (13, 4022));
 }

@@ -357,6 +357,22 @@ pub struct LpResult {
 /// [`SolverError::InvalidModel`] for non-finite data or bad indices; [`SolverError::Backend`] when clarabel
 /// rejects the problem data.
 pub fn solve_lp_clarabel(model: &LinearModel, time_limit_seconds: Option<f64>) -> Result<LpResult> {
+    solve_lp_clarabel_with(model, time_limit_seconds, None)
+}
+
+/// As [`solve_lp_clarabel`], with clarabel's gap and feasibility tolerances (absolute and relative) set
+/// to `tolerance` instead of its defaults (1e-8), and those it accepts as "almost solved" to
+/// `max(tolerance, 1e-8)` instead of 5e-5: an interior point then lies closer to the vertices of the
+/// optimal face, at the price of a few more iterations; a degenerate LP that cannot reach `tolerance`
+/// still ends optimal at the default accuracy.
+///
+/// # Errors
+/// As [`solve_lp_clarabel`].
+pub fn solve_lp_clarabel_with(
+    model: &LinearModel,
+    time_limit_seconds: Option<f64>,
+    tolerance: Option<f64>,
+) -> Result<LpResult> {
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
     model.validate()?;
@@ -406,6 +422,13 @@ pub fn solve_lp_clarabel(model: &LinearModel, time_limit_seconds: Option<f64>) -
     settings.verbose(false);
     if let Some(t) = time_limit_seconds {
         settings.time_limit(t);
+    }
+    if let Some(tol) = tolerance {
+        settings.tol_gap_abs(tol).tol_gap_rel(tol).tol_feas(tol);
+        // "Almost solved" still means clarabel's default accuracy.
+        let almost = tol.max(1e-8);
+        settings.reduced_tol_gap_abs(almost).reduced_tol_gap_rel(almost).reduced_tol_feas(almost);
+        settings.max_iter(400);
     }
     let settings = settings.build().map_err(|e| SolverError::Backend(e.to_string()))?;
     let mut solver = DefaultSolver::new(&p, &model.objective, &a, &b, &cones, settings)

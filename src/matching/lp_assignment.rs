@@ -7,13 +7,19 @@ use crate::Error;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ridematch_solvers::assignment::SparseCosts;
-use ridematch_solvers::lp::{assignment_model, solve_lp_clarabel, LpResult, LpStatus};
+use ridematch_solvers::lp::{assignment_model, solve_lp_clarabel_with, LpResult, LpStatus};
 
 /// Seed of the perturbation: fixed, so every run breaks ties the same way.
 const PERTURBATION_SEED: u64 = 0x5eed_1a55_16e0;
 
 /// Tolerance for reading an LP value as 0 or 1.
 pub const INTEGRALITY_TOL: f64 = 1e-4;
+
+/// clarabel's gap and feasibility tolerance for both phases (its default is 1e-8). An interior point
+/// at a duality gap `g` keeps a weight of about `g / δ` on a vertex whose (perturbed) cost is `δ` above
+/// the optimum; the tie-break's `δ` can be as small as 1e-4 on a few hundred links, so the default left
+/// a point 1.06e-4 off its vertex (instance 53 of `ridematch tu --count 100 --seed 3`).
+pub const LP_TOLERANCE: f64 = 1e-11;
 
 /// Problem (5) solved as two LP relaxations: phase 1 `max Σ x` (the cardinality), phase 2 `min Σ c x`
 /// subject to `Σ x = k` at phase 1's optimum `k`, with or without the tie-breaking perturbation.
@@ -37,7 +43,7 @@ pub(crate) struct LexicographicLp {
 pub(crate) fn lexicographic_lp(costs: &SparseCosts, tie_break: bool) -> Result<LexicographicLp, Error> {
     let lp_err = |e: ridematch_solvers::SolverError| Error::invalid("step1 = lp", e.to_string());
     let phase1_model = assignment_model(costs, None, true);
-    let phase1 = solve_lp_clarabel(&phase1_model.model, None).map_err(lp_err)?;
+    let phase1 = solve_lp_clarabel_with(&phase1_model.model, None, Some(LP_TOLERANCE)).map_err(lp_err)?;
     let cardinality = (-phase1.objective).round().max(0.0) as usize;
     if phase1.status != LpStatus::Optimal {
         return Ok(LexicographicLp { phase1, cardinality, phase2: None, pairs: phase1_model.pairs });
@@ -51,7 +57,7 @@ pub(crate) fn lexicographic_lp(costs: &SparseCosts, tie_break: bool) -> Result<L
             *c += rng.gen_range(0.0..1.0) / (2.0 * kk) - least;
         }
     }
-    let r2 = solve_lp_clarabel(&phase2.model, None).map_err(lp_err)?;
+    let r2 = solve_lp_clarabel_with(&phase2.model, None, Some(LP_TOLERANCE)).map_err(lp_err)?;
     Ok(LexicographicLp { phase1, cardinality, phase2: Some(r2), pairs: phase2.pairs })
 }
 

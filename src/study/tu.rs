@@ -159,6 +159,10 @@ pub struct AssignmentRecord {
     /// Rounding the perturbed phase 2 to the nearest integers gives an exact optimum (also when the
     /// point misses the integrality tolerance by the solver's accuracy).
     pub tiebreak_rounds_to_exact: bool,
+    /// The rounded perturbed phase 2 is certified by [`certify_assignment`]: 0/1, feasible, and
+    /// lexicographically optimal by integral assignment duals of equal objective (independent of the
+    /// Hungarian solver and of clarabel's accuracy).
+    pub certified_after_rounding: bool,
 }
 
 /// An LP relaxation against its ILP optimum, both lexicographic: phase 1 maximises `Σ value · y`,
@@ -266,6 +270,8 @@ pub struct Counts {
     pub integral_after_tiebreak: usize,
     /// Rounding the perturbed phase 2 gives an exact optimum.
     pub tiebreak_rounds_to_exact: usize,
+    /// The rounded perturbed phase 2 is certified optimal by integral duals ([`certify_assignment`]).
+    pub certified_after_rounding: usize,
     /// Phase 2 fractional without the tie-break (interior point at the centre of a face).
     pub fractional_without_tiebreak: usize,
     /// Phase 1 fractional (it is never perturbed).
@@ -325,44 +331,19 @@ pub struct TuSummary {
 ///
 /// # Errors
 /// An invalid config, or a solver that could not run.
-pub fn tu_study(cfg: &TuConfig, oracle: &Arc<TravelTimes>, sampler: &OdSampler) -> Result<TuSummary, Error> {
+pub fn tu_study(
+    cfg: &TuConfig,
+    oracle: &Arc<TravelTimes>,
+    sampler: &OdSampler,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<TuSummary, Error> {
     cfg.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut records = Vec::with_capacity(cfg.count);
     for id in 0..cfg.count {
-        let small = id % cfg.small_every == 0;
-        let (vs, rs) = if small { (cfg.small_vehicles, cfg.small_requests) } else { (cfg.vehicles, cfg.requests) };
-        let vehicles = rng.gen_range(vs.min..=vs.max);
-        let requests = rng.gen_range(rs.min..=rs.max);
-        let capacity = cfg.capacities[rng.gen_range(0..cfg.capacities.len())];
-        let enroute = cfg.enroute[rng.gen_range(0..cfg.enroute.len())];
-        let flexibility_s = cfg.flexibilities_s[rng.gen_range(0..cfg.flexibilities_s.len())];
-        let batch_seed: u64 = rng.gen();
-        let batch = BatchConfig {
-            vehicles,
-            requests,
-            capacity,
-            enroute,
-            flexibility_s,
-            seed: batch_seed,
-            ..BatchConfig::default()
-        };
-        let inst = generate_batch(&cfg.network, oracle, sampler, &batch)?;
-        let (assignment, vehicle_graph) = step_study(&inst)?;
-        let trips = trip_contrast(&inst, cfg.max_trip_columns)?;
-        records.push(InstanceRecord {
-            id,
-            small,
-            vehicles,
-            requests,
-            capacity,
-            enroute,
-            flexibility_s,
-            batch_seed,
-            assignment,
-            trips,
-            vehicle_graph,
-        });
+        let drawn = draw(cfg, &mut rng, id);
+        records.push(study_instance(cfg, oracle, sampler, drawn)?);
+        progress(id + 1, cfg.count);
     }
     let cycles = [3, 4, 5, 6].into_iter().map(cycle_record).collect::<Result<Vec<_>, _>>()?;
     let counts = count(&records, &cycles);
@@ -392,6 +373,71 @@ pub fn tu_study(cfg: &TuConfig, oracle: &Arc<TravelTimes>, sampler: &OdSampler) 
         counts,
         cycles,
         records,
+    })
+}
+
+/// The generator parameters of instance `id`, drawn from the study's stream.
+#[derive(Clone)]
+struct Drawn {
+    id: usize,
+    small: bool,
+    batch: BatchConfig,
+}
+
+fn draw(cfg: &TuConfig, rng: &mut ChaCha8Rng, id: usize) -> Drawn {
+    let small = id.is_multiple_of(cfg.small_every);
+    let (vs, rs) = if small { (cfg.small_vehicles, cfg.small_requests) } else { (cfg.vehicles, cfg.requests) };
+    let vehicles = rng.gen_range(vs.min..=vs.max);
+    let requests = rng.gen_range(rs.min..=rs.max);
+    let capacity = cfg.capacities[rng.gen_range(0..cfg.capacities.len())];
+    let enroute = cfg.enroute[rng.gen_range(0..cfg.enroute.len())];
+    let flexibility_s = cfg.flexibilities_s[rng.gen_range(0..cfg.flexibilities_s.len())];
+    let seed: u64 = rng.gen();
+    let batch = BatchConfig { vehicles, requests, capacity, enroute, flexibility_s, seed, ..BatchConfig::default() };
+    Drawn { id, small, batch }
+}
+
+/// The record of instance `id` of the study `cfg` alone (the same as `tu_study`'s record `id`; only the
+/// parameters of the instances before it are drawn).
+///
+/// # Errors
+/// An invalid config or id, or a solver that could not run.
+pub fn tu_instance(
+    cfg: &TuConfig,
+    oracle: &Arc<TravelTimes>,
+    sampler: &OdSampler,
+    id: usize,
+) -> Result<InstanceRecord, Error> {
+    cfg.validate()?;
+    if id >= cfg.count {
+        return Err(Error::invalid("id", format!("{id} is not below --count {}", cfg.count)));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let drawn = (0..=id).map(|i| draw(cfg, &mut rng, i)).last().expect("id 0 at least");
+    study_instance(cfg, oracle, sampler, drawn)
+}
+
+fn study_instance(
+    cfg: &TuConfig,
+    oracle: &Arc<TravelTimes>,
+    sampler: &OdSampler,
+    d: Drawn,
+) -> Result<InstanceRecord, Error> {
+    let inst = generate_batch(&cfg.network, oracle, sampler, &d.batch)?;
+    let (assignment, vehicle_graph) = step_study(&inst)?;
+    let trips = trip_contrast(&inst, cfg.max_trip_columns)?;
+    Ok(InstanceRecord {
+        id: d.id,
+        small: d.small,
+        vehicles: d.batch.vehicles,
+        requests: d.batch.requests,
+        capacity: d.batch.capacity,
+        enroute: d.batch.enroute,
+        flexibility_s: d.batch.flexibility_s,
+        batch_seed: d.batch.seed,
+        assignment,
+        trips,
+        vehicle_graph,
     })
 }
 
@@ -479,15 +525,16 @@ pub fn assignment_study(costs: &SparseCosts) -> Result<AssignmentRecord, Error> 
         && phase2_ok
         && close(lp_cardinality, exact.cardinality as f64)
         && close(lp_cost, exact.total_cost as f64);
-    let (tiebreak_max_deviation, tiebreak_rounds_to_exact) = match &tied.phase2 {
+    let (tiebreak_max_deviation, tiebreak_rounds_to_exact, certified_after_rounding) = match &tied.phase2 {
         Some(r) if r.status == LpStatus::Optimal => {
             let d = deviation(&r.x);
             let rounded: Vec<f64> = r.x.iter().map(|v| v.round()).collect();
             let pairs = rounded.iter().filter(|&&v| v > 0.5).count();
             let exact_again = pairs == exact.cardinality && close(true_cost(&rounded), exact.total_cost as f64);
-            (d, exact_again)
+            let certified = certify_assignment(costs, &tied.pairs, &rounded).is_ok();
+            (d, exact_again, certified)
         }
-        _ => (f64::NAN, false),
+        _ => (f64::NAN, false, false),
     };
     let integral_after_tiebreak = tiebreak_rounds_to_exact && !is_fractional(tiebreak_max_deviation);
     Ok(AssignmentRecord {
@@ -506,7 +553,137 @@ pub fn assignment_study(costs: &SparseCosts) -> Result<AssignmentRecord, Error> 
         tiebreak_max_deviation,
         integral_after_tiebreak,
         tiebreak_rounds_to_exact,
+        certified_after_rounding,
     })
+}
+
+/// Why a point is not a certified optimum of problem (5).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum NotCertified {
+    /// A value is not 0 or 1.
+    #[error("variable {0} is not 0 or 1")]
+    NotBinary(usize),
+    /// A row or column is taken twice, or the point has the wrong length.
+    #[error("{0}")]
+    Infeasible(String),
+    /// No dual of equal objective exists: the point is not optimal (a negative cycle in the residual
+    /// graph, i.e. an augmenting path or an exchange that improves it).
+    #[error("no dual of equal objective: the point is not lexicographically optimal")]
+    NotOptimal,
+}
+
+/// A certified optimum: its cardinality, cost and the integral duals that prove it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Certificate {
+    /// Pairs taken.
+    pub cardinality: usize,
+    /// Their total cost.
+    pub cost: i64,
+    /// The weight `M` of one pair: the point minimises `Σ (c − M) x` (`M` exceeds twice the largest
+    /// possible assignment cost, so this is "most pairs, then least cost").
+    pub pair_weight: i128,
+    /// Row duals `u ≤ 0`.
+    pub u: Vec<i128>,
+    /// Column duals `v ≤ 0`.
+    pub v: Vec<i128>,
+}
+
+/// Certifies that `x` (one value per pair of `pairs`, the variables of problem (5) on `costs`) is
+/// integral, feasible and lexicographically optimal (most pairs, then least cost), in exact integer
+/// arithmetic and without any assignment solver: the lexicographic objective is `min Σ (c_ij − M) x_ij`
+/// for one large `M`, whose LP dual is `max Σ u_i + Σ v_j` over `u_i + v_j ≤ c_ij − M`, `u, v ≤ 0`. The
+/// duals are built by Bellman–Ford on the difference constraints that complementary slackness with `x`
+/// adds (tight links where `x = 1`, zero duals on free rows and columns); they exist exactly when `x` is
+/// optimal (total unimodularity makes optimal duals integral), and are then checked feasible and of equal
+/// objective. Complexity O((R + V) · E).
+///
+/// # Errors
+/// Which of the three properties fails.
+pub fn certify_assignment(
+    costs: &SparseCosts,
+    pairs: &[(usize, usize)],
+    x: &[f64],
+) -> Result<Certificate, NotCertified> {
+    let (nr, nc) = (costs.n_rows(), costs.n_cols());
+    if x.len() != pairs.len() {
+        return Err(NotCertified::Infeasible(format!("{} values for {} pairs", x.len(), pairs.len())));
+    }
+    let mut chosen = Vec::new();
+    for (k, &v) in x.iter().enumerate() {
+        match ((v - v.round()).abs() > 0.0, v.round() as i64) {
+            (false, 1) => chosen.push(pairs[k]),
+            (false, 0) => {}
+            _ => return Err(NotCertified::NotBinary(k)),
+        }
+    }
+    let (mut row_of, mut col_of) = (vec![None; nr], vec![None; nc]);
+    let mut cost = 0i64;
+    for &(i, j) in &chosen {
+        let c = costs.get(i, j).ok_or_else(|| NotCertified::Infeasible(format!("({i}, {j}) is not a link")))?;
+        if row_of[i].replace(j).is_some() || col_of[j].replace(i).is_some() {
+            return Err(NotCertified::Infeasible(format!("row {i} or column {j} taken twice")));
+        }
+        cost += c;
+    }
+    let links: Vec<(usize, usize, i128)> =
+        (0..nr).flat_map(|i| costs.row(i).map(move |(j, c)| (i, j, i128::from(c)))).collect();
+    let largest: i128 = (0..nr).map(|i| costs.row(i).map(|(_, c)| i128::from(c).abs()).max().unwrap_or(0)).sum();
+    let m = 2 * largest + 1;
+    // Nodes: 0 the reference (value 0), 1..=nr the row duals u_i, then the negated column duals t_j = −v_j.
+    // An edge (a, b, w) is the constraint d_b ≤ d_a + w.
+    let (row, col) = (|i: usize| 1 + i, |j: usize| 1 + nr + j);
+    let mut edges: Vec<(usize, usize, i128)> = Vec::new();
+    for &(i, j, c) in &links {
+        edges.push((col(j), row(i), c - m)); // u_i − t_j ≤ c − M
+        if row_of[i] == Some(j) {
+            edges.push((row(i), col(j), m - c)); // tight: u_i − t_j ≥ c − M
+        }
+    }
+    for (i, mate) in row_of.iter().enumerate() {
+        edges.push((0, row(i), 0)); // u_i ≤ 0
+        if mate.is_none() {
+            edges.push((row(i), 0, 0)); // u_i ≥ 0 on a free row
+        }
+    }
+    for (j, mate) in col_of.iter().enumerate() {
+        edges.push((col(j), 0, 0)); // t_j ≥ 0
+        if mate.is_none() {
+            edges.push((0, col(j), 0)); // t_j ≤ 0 on a free column
+        }
+    }
+    let n = 1 + nr + nc;
+    let mut d: Vec<Option<i128>> = vec![None; n];
+    d[0] = Some(0);
+    let mut settled = false;
+    for _ in 0..n {
+        let mut changed = false;
+        for &(a, b, w) in &edges {
+            if let Some(da) = d[a] {
+                if d[b].is_none_or(|db| da + w < db) {
+                    d[b] = Some(da + w);
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            settled = true;
+            break;
+        }
+    }
+    if !settled || d[0] != Some(0) {
+        return Err(NotCertified::NotOptimal);
+    }
+    let value = |k: usize| d[k].expect("every node is reached from the reference");
+    let u: Vec<i128> = (0..nr).map(|i| value(row(i))).collect();
+    let v: Vec<i128> = (0..nc).map(|j| -value(col(j))).collect();
+    // The certificate itself, checked directly: dual feasibility and equal objectives.
+    let dual_feasible = u.iter().chain(&v).all(|&y| y <= 0) && links.iter().all(|&(i, j, c)| u[i] + v[j] <= c - m);
+    let primal: i128 = chosen.iter().map(|&(i, j)| i128::from(costs.get(i, j).expect("a link")) - m).sum();
+    let dual: i128 = u.iter().chain(&v).sum();
+    if !dual_feasible || primal != dual {
+        return Err(NotCertified::NotOptimal);
+    }
+    Ok(Certificate { cardinality: chosen.len(), cost, pair_weight: m, u, v })
 }
 
 /// Formulation A's set packing on `inst` (columns from the exact solver's enumeration; a vehicle takes
@@ -599,6 +776,7 @@ fn count(records: &[InstanceRecord], cycles: &[CycleRecord]) -> Counts {
         c.lp_equals_exact += usize::from(a.lp_equals_exact);
         c.integral_after_tiebreak += usize::from(a.integral_after_tiebreak);
         c.tiebreak_rounds_to_exact += usize::from(a.tiebreak_rounds_to_exact);
+        c.certified_after_rounding += usize::from(a.certified_after_rounding);
         c.fractional_without_tiebreak += usize::from(is_fractional(a.phase2_max_deviation));
         c.phase1_fractional += usize::from(is_fractional(a.phase1_max_deviation));
         match &r.trips {
@@ -698,6 +876,36 @@ mod tests {
         assert_eq!((r.exact_cardinality, r.exact_cost), (2, 2));
         assert!((r.lp_cardinality - 2.0).abs() < 1e-6 && (r.lp_cost - 2.0).abs() < 1e-4, "{r:?}");
         assert!(r.lp_equals_exact && r.integral_after_tiebreak);
+    }
+
+    /// The certificate accepts the lexicographic optimum and refuses a fractional point, a point with a
+    /// pair fewer, one at the same cardinality but dearer, and one that takes a row twice.
+    #[test]
+    fn the_certificate_tells_optima_from_the_rest() {
+        // r0–v0 (1), r1–v0 (1), r1–v1 (1), r0–v1 (5): optimum r0v0 + r1v1 = (2, 2).
+        let costs = SparseCosts::from_triples(2, 2, &[(0, 0, 1), (0, 1, 5), (1, 0, 1), (1, 1, 1)]).unwrap();
+        let pairs = [(0, 0), (0, 1), (1, 0), (1, 1)];
+        let c = certify_assignment(&costs, &pairs, &[1.0, 0.0, 0.0, 1.0]).unwrap();
+        assert_eq!((c.cardinality, c.cost), (2, 2));
+        let dual: i128 = c.u.iter().chain(&c.v).sum();
+        assert_eq!(dual, 2 - 2 * c.pair_weight);
+        assert_eq!(certify_assignment(&costs, &pairs, &[0.5, 0.0, 0.0, 1.0]), Err(NotCertified::NotBinary(0)));
+        assert_eq!(certify_assignment(&costs, &pairs, &[0.0, 0.0, 1.0, 0.0]), Err(NotCertified::NotOptimal));
+        assert_eq!(certify_assignment(&costs, &pairs, &[0.0, 1.0, 1.0, 0.0]), Err(NotCertified::NotOptimal));
+        assert!(matches!(certify_assignment(&costs, &pairs, &[1.0, 1.0, 0.0, 0.0]), Err(NotCertified::Infeasible(_))));
+        // No link at all: the empty point is optimal.
+        let none = SparseCosts::from_triples(1, 1, &[]).unwrap();
+        assert_eq!(certify_assignment(&none, &[], &[]).unwrap().cardinality, 0);
+    }
+
+    /// Negative costs (zone networks can price a detour below zero): still most pairs first.
+    #[test]
+    fn the_certificate_puts_pairs_before_cost_with_negative_costs() {
+        // r0–v0 (−10) alone, or r0–v1 (3) + r1–v0 (4): two pairs win although dearer.
+        let costs = SparseCosts::from_triples(2, 2, &[(0, 0, -10), (0, 1, 3), (1, 0, 4)]).unwrap();
+        let pairs = [(0, 0), (0, 1), (1, 0)];
+        assert_eq!(certify_assignment(&costs, &pairs, &[1.0, 0.0, 0.0]), Err(NotCertified::NotOptimal));
+        assert_eq!(certify_assignment(&costs, &pairs, &[0.0, 1.0, 1.0]).unwrap().cost, 7);
     }
 
     #[test]

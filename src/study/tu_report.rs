@@ -65,8 +65,9 @@ pub fn markdown(s: &TuSummary, runtime_s: Option<f64>) -> String {
         ("brute-force TU (small matrices)", c.tu_holds, c.tu_checked),
         ("brute-force TU of phase 2's matrix with the row Σx = k", c.phase2_tu_holds, c.phase2_tu_checked),
         ("LP optimum = exact optimum", c.lp_equals_exact, c.instances),
-        ("integral (and exact) after the tie-break", c.integral_after_tiebreak, c.instances),
+        ("integral as solved (and exact) after the tie-break", c.integral_after_tiebreak, c.instances),
         ("rounding the tie-broken point gives an exact optimum", c.tiebreak_rounds_to_exact, c.instances),
+        ("rounded point certified optimal by integral duals", c.certified_after_rounding, c.instances),
         ("phase 2 fractional without the tie-break", c.fractional_without_tiebreak, c.instances),
         ("phase 1 fractional (never perturbed)", c.phase1_fractional, c.instances),
     ];
@@ -93,7 +94,10 @@ pub fn markdown(s: &TuSummary, runtime_s: Option<f64>) -> String {
     let frac: Vec<_> = s
         .records
         .iter()
-        .filter(|r| is_fractional(r.assignment.phase2_max_deviation) || !r.assignment.integral_after_tiebreak)
+        .filter(|r| {
+            let a = &r.assignment;
+            is_fractional(a.phase2_max_deviation) || !a.integral_after_tiebreak || !a.certified_after_rounding
+        })
         .collect();
     let _ = writeln!(
         w,
@@ -101,13 +105,13 @@ pub fn markdown(s: &TuSummary, runtime_s: Option<f64>) -> String {
     );
     let _ = writeln!(
         w,
-        "| id | links | exact cost | LP cost | max deviation, plain | max deviation, tie-break | integral after tie-break | rounds to exact |\n|---:|---:|---:|---:|---:|---:|---|---|"
+        "| id | links | exact cost | LP cost | max deviation, plain | max deviation, tie-break | integral after tie-break | rounds to exact | certified |\n|---:|---:|---:|---:|---:|---:|---|---|---|"
     );
     for r in frac {
         let a = &r.assignment;
         let _ = writeln!(
             w,
-            "| {} | {} | {} | {:.4} | {:.4} | {:.2e} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {:.4} | {:.2e} | {} | {} | {} |",
             r.id,
             a.links,
             a.exact_cost,
@@ -115,7 +119,8 @@ pub fn markdown(s: &TuSummary, runtime_s: Option<f64>) -> String {
             a.phase2_max_deviation,
             a.tiebreak_max_deviation,
             a.integral_after_tiebreak,
-            a.tiebreak_rounds_to_exact
+            a.tiebreak_rounds_to_exact,
+            a.certified_after_rounding
         );
     }
 

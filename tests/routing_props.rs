@@ -2,10 +2,13 @@
 //! search and the fast feasibility arrays, each against the schedule checker's reference walk.
 
 mod common;
+#[path = "common/enumerate.rs"]
+mod enumerate;
 
 use common::{build_case, grid_oracle, splice, zone_oracle, Case, CaseSpec};
+use enumerate::enumerate_minima;
 use proptest::prelude::*;
-use ridematch::model::{RequestId, Seconds, Stop, VehicleId};
+use ridematch::model::{Instance, RequestId, Seconds, Stop, VehicleId};
 use ridematch::network::TravelTimes;
 use ridematch::routing::{
     best_route, check_plan, insert_request, merge_tour, path_cost, split_tour, Holding, PathCostConfig, PlanView,
@@ -195,6 +198,107 @@ proptest! {
             }
         }
     }
+}
+
+/// A case for the enumerator: vehicle 0 with 0–2 onboard and 0–2 assigned riders, 0–2 new requests of
+/// 1–2 seats, a dwell of 0–6 s per stop, on the grid or the zone network; pickups may come before `e_r`
+/// (the fixture draws `e_r` up to 150 s after now), so the vehicle waits.
+fn enumerated_case(
+    seed: u64,
+    spec: &CaseSpec,
+    zones: bool,
+    dwell: Seconds,
+    pax: &[u32],
+) -> Option<(Instance, Vec<RequestId>)> {
+    let case = build_case(seed, spec, &oracle(zones));
+    let mut file = case.inst.file().clone();
+    file.dwell_s = dwell;
+    // The current plan stays feasible: each of its stops is at most `dwell · L` later.
+    let later = dwell * case.plan.len() as Seconds;
+    for s in &case.plan {
+        let r = &mut file.requests[s.request.index()];
+        r.latest_departure += later;
+        r.latest_arrival += later;
+    }
+    for (&r, &p) in case.new.iter().zip(pax) {
+        file.requests[r.index()].pax = p;
+    }
+    let inst = Instance::new(file, case.inst.oracle_arc()).ok()?;
+    let mut pickups = inst.vehicle(V0).assigned.clone();
+    pickups.extend(&case.new);
+    Some((inst, pickups))
+}
+
+fn enumerated_spec() -> impl Strategy<Value = (u64, CaseSpec, bool, Seconds, Vec<u32>)> {
+    (
+        any::<u64>(),
+        0usize..=2,
+        0usize..=2,
+        0usize..=2,
+        prop_oneof![Just(0i64), 0i64..60, 0i64..400],
+        any::<bool>(),
+        0i64..=6,
+        proptest::collection::vec(1u32..=2, 2),
+    )
+        .prop_map(|(seed, onboard, assigned, new, slack, zones, dwell, pax)| {
+            // At most three requests to route besides the onboard: 8!/2^3 = 5,040 orders at most.
+            let new = new.min(3 - assigned);
+            (seed, CaseSpec { onboard, assigned, new, tour: 1, slack }, zones, dwell, pax)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+
+    /// The exhaustive search against the plain enumerator (every precedence-valid order through the
+    /// checker): the same feasibility and, for each of the three functionals, the same minimum; and
+    /// the plan it returns costs that minimum by the checker.
+    #[test]
+    fn exhaustive_search_equals_plain_enumeration((seed, spec, zones, dwell, pax) in enumerated_spec()) {
+        let Some((inst, pickups)) = enumerated_case(seed, &spec, zones, dwell, &pax) else {
+            return Err(TestCaseError::reject("parties do not fit the vehicle"));
+        };
+        let want = enumerate_minima(&inst, V0, &pickups, Holding::Own);
+        for cost in COSTS {
+            let got = best_route(&inst, V0, &pickups, cost);
+            prop_assert_eq!(got.as_ref().map(|b| b.cost), want.map(|m| m.of(cost)), "{:?}", cost);
+            if let Some(b) = got {
+                let s = check_plan(&inst, V0, &b.plan, Holding::Own);
+                prop_assert_eq!(s.ok().map(|s| value(&s, cost)), Some(b.cost));
+            }
+        }
+    }
+}
+
+/// The cases above do reach what they are meant to: waits (route duration above drive time plus
+/// dwell), dwell, infeasible requests, zone shortcuts, and minima of the three functionals reached by
+/// different orders (on 400 fixed seeds: 99 with waits, 108 infeasible, 102 where the least-duration
+/// route is not the least-drive or least-delay one, 150 on the zone network).
+#[test]
+fn enumerated_cases_cover_waits_dwell_and_zones() {
+    let (mut waits, mut infeasible, mut split, mut zone_cases) = (0, 0, 0, 0);
+    for seed in 0..400u64 {
+        let (onboard, assigned, new) = ((seed % 3) as usize, (seed / 3 % 2) as usize, 1 + (seed / 6 % 2) as usize);
+        let slack = if seed % 5 == 0 { 60 } else { 400 };
+        let spec = CaseSpec { onboard, assigned, new, tour: 1, slack };
+        let zones = seed % 2 == 0;
+        let dwell = (seed % 4) as Seconds;
+        let Some((inst, pickups)) = enumerated_case(seed, &spec, zones, dwell, &[1, 2]) else { continue };
+        let Some(m) = enumerate_minima(&inst, V0, &pickups, Holding::Own) else {
+            infeasible += 1;
+            continue;
+        };
+        let stops = (inst.vehicle(V0).onboard.len() + 2 * pickups.len()) as Seconds;
+        waits += usize::from(m.duration > m.drive + dwell * stops);
+        let best = best_route(&inst, V0, &pickups, RouteCost::Duration).unwrap();
+        let s = check_plan(&inst, V0, &best.plan, Holding::Own).unwrap();
+        split += usize::from(s.drive_time > m.drive || s.passenger_delay > m.delay);
+        zone_cases += usize::from(zones);
+    }
+    assert!(
+        waits >= 50 && infeasible >= 50 && split >= 50 && zone_cases >= 100,
+        "{waits} {infeasible} {split} {zone_cases}"
+    );
 }
 
 /// Without the triangle inequality (a zone shortcut) the early exits are off and results stay exact:

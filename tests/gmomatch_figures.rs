@@ -14,7 +14,7 @@ mod gmo;
 
 use gmo::{duration, pickups, record, step1, step2, Hub, Round};
 use ridematch::check::check_solution;
-use ridematch::matching::gmomatch::{GmoConfig, GmoMatch, MergeWeight};
+use ridematch::matching::gmomatch::{GmoConfig, GmoDetails, GmoMatch, MergeWeight, StopReason};
 use ridematch::matching::solve;
 use ridematch::model::{Instance, RequestId, Solution, VehicleId};
 use std::collections::{BTreeMap, BTreeSet};
@@ -82,6 +82,33 @@ fn fig3_instance() -> Instance {
     h.build()
 }
 
+/// The details deserialise into the typed record and serialise back to the same JSON; the settings
+/// are written as the `--set` values spell them (no Rust debug names such as `Stops(8)`).
+#[test]
+fn fig3_details_are_the_typed_record() {
+    let inst = fig3_instance();
+    let cfg = GmoConfig { merge_weight: MergeWeight::Savings, max_iterations: Some(5), ..GmoConfig::default() };
+    let sol = run(&inst, cfg);
+    let rec = record(&sol);
+    let d: GmoDetails = serde_json::from_value(rec.clone()).expect("details deserialise");
+    assert_eq!(serde_json::to_value(&d).unwrap(), *rec);
+    assert_eq!(d.config, cfg);
+    assert_eq!(d.stop_reason, StopReason::NoRequests);
+    assert_eq!(d.main_iterations, d.iterations.len());
+    assert!(d.positions_checked > 0 && d.step1_lp_fallbacks == 0);
+    let assigned: usize = d.iterations.iter().map(|i| i.step1.assigned.len()).sum();
+    assert_eq!(assigned, sol.served_count, "every served request was assigned once by Step 1");
+    let c = &rec["config"];
+    let spelled = [("cost", "total"), ("merge_weight", "savings"), ("step1", "hungarian"), ("occupancy", "count")];
+    for (key, want) in spelled {
+        assert_eq!(c[key], want, "{c}");
+    }
+    assert_eq!((c["max_iterations"].as_u64(), c["max_candidates"].is_null()), (Some(5), true), "{c}");
+    // Settings parsed from `--set` give the same config.
+    let s = ridematch::matching::Settings::parse(&["merge_weight=savings", "max_iterations=5"]).unwrap();
+    assert_eq!(GmoConfig::from_settings(&s).unwrap(), cfg);
+}
+
 #[test]
 fn fig3_two_main_iterations() {
     let inst = fig3_instance();
@@ -89,7 +116,7 @@ fn fig3_two_main_iterations() {
     let rec = record(&sol);
     let d = dump(&sol);
     assert_eq!(rec["main_iterations"], 2, "{d}");
-    assert_eq!(rec["stop_reason"], "NoRequests", "{d}");
+    assert_eq!(rec["stop_reason"], "no-requests", "{d}");
     // Iteration 1.
     assert_eq!(step1(&sol, 0), vec![(2, 1, 70), (3, 3, 50), (4, 4, 50), (7, 2, 30)], "{d}");
     assert_eq!(step2(&sol, 0), vec![round(2, &[(3, 2, 70)]), round(1, &[(1, 2, 140)])], "{d}");
@@ -152,7 +179,7 @@ fn fig5_links_from_feasible_sets() {
     // Links {v1,v4}, {v1,v6}, {v5,v6}: three. The only matching of two is {v1,v4} + {v5,v6}. Then
     // V_4^f ∩ V_2^f = {v4} and V_1^f ∩ V_3^f = {v3, v5} (v3 holds nothing): no link, Step 2 ends.
     assert_eq!(step2(&sol, 0), vec![round(3, &[(1, 4, 170), (6, 5, 130)])], "{d}");
-    assert_eq!(record(&sol)["stop_reason"], "NoRequests");
+    assert_eq!(record(&sol)["stop_reason"], "no-requests");
     let expect: BTreeMap<u32, BTreeSet<u32>> = [(4, set(&[2, 4])), (5, set(&[1, 3]))].into_iter().collect();
     assert_eq!(pickups(&sol), expect);
 }
@@ -252,7 +279,7 @@ fn fig6_z_pruning_capacity_6() {
     let d = dump(&sol);
     assert_eq!(step1(&sol, 0), FIG6_STEP1.to_vec(), "{d}");
     assert_eq!(step2(&sol, 0), vec![round(8, &[(2, 1, 110)]), round(2, &[(4, 1, 190)])], "{d}");
-    assert_eq!(record(&sol)["stop_reason"], "NoRequests");
+    assert_eq!(record(&sol)["stop_reason"], "no-requests");
     assert_eq!(pickups(&sol)[&1], set(&[2, 3, 4]));
     assert_eq!(pickups(&sol)[&3], set(&[1]));
     assert_eq!(pickups(&sol)[&5], set(&[5]));
@@ -288,4 +315,91 @@ fn fig6_default_weights() {
     assert_eq!(step2(&sol, 0), vec![round(8, &[(2, 3, 450), (4, 1, 110)])], "{d}");
     assert_eq!(pickups(&sol)[&1], set(&[2, 4]));
     assert_eq!(pickups(&sol)[&3], set(&[1, 3]));
+}
+
+/// The stops of vehicle `v` in a solution, as (request, is pickup).
+fn stops_of(sol: &Solution, v: u32) -> Vec<(u32, bool)> {
+    let plan = sol.vehicles.iter().find(|x| x.id == VehicleId(v)).expect("vehicle");
+    plan.stops.iter().map(|s| (s.request.0, s.kind == ridematch::model::StopKind::Pickup)).collect()
+}
+
+/// Every matcher setting of this test: GMOMatch and Simonetto (paper preset), each in both occupancy
+/// modes.
+fn seat_runs(inst: &Instance) -> Vec<(String, Solution)> {
+    use ridematch::matching::gmomatch::Occupancy;
+    use ridematch::matching::simonetto::{paper_config, Simonetto};
+    let mut out = Vec::new();
+    for occupancy in [Occupancy::Count, Occupancy::Timeline] {
+        let g = run(inst, GmoConfig { occupancy, ..GmoConfig::default() });
+        out.push((format!("gmomatch {occupancy:?}"), g));
+        let s = solve(
+            &Simonetto::new(ridematch::matching::simonetto::SimonettoConfig { occupancy, ..paper_config() }),
+            inst,
+        )
+        .unwrap();
+        assert!(s.verified);
+        out.push((format!("simonetto {occupancy:?}"), s));
+    }
+    out
+}
+
+/// z0 with parties: vehicle 1 (2 seats) carries one rider, so one seat is free; request 1, a party of
+/// 2, is 10 s from it and 400 s from the empty vehicle 2. Under seat counting it must not be offered to
+/// vehicle 1 at all (before the fix z0 asked for one free seat, whatever `pax`, and vehicle 1 took the
+/// party); along the timeline vehicle 1 may take it only after its rider got off.
+#[test]
+fn a_party_of_two_is_not_offered_to_one_free_seat() {
+    let mut h = Hub::with_placeholder();
+    let rider = h.request(30, 30);
+    let party = h.request(20, 20);
+    h.pax(party, 2);
+    let v1 = h.vehicle(2);
+    let v2 = h.vehicle(2);
+    h.onboard(v1, rider, 30, false);
+    h.reach(v1, party, 10);
+    h.reach(v2, party, 400);
+    let inst = h.build();
+    for (what, sol) in seat_runs(&inst) {
+        let on_v1 = stops_of(&sol, v1.0);
+        if what.ends_with("Count") {
+            assert!(on_v1.iter().all(|s| s.0 != party.0), "{what}: {on_v1:?}");
+            assert!(stops_of(&sol, v2.0).contains(&(party.0, true)), "{what}: vehicle 2 takes the party");
+        } else if let Some(p) = on_v1.iter().position(|&s| s == (party.0, true)) {
+            let d = on_v1.iter().position(|&s| s == (rider.0, false)).unwrap();
+            assert!(d < p, "{what}: the party boards only after the rider left: {on_v1:?}");
+        }
+    }
+}
+
+/// z3' with parties: Step 1 gives vehicle 1 (3 seats) a party of 2 (one seat left) and vehicle 2 (2
+/// seats) another party of 2; vehicle 1 is in the second party's search space, so the vehicle graph
+/// may link 2 → 1. Under seat counting the merge is refused (2 riders, 1 free seat); along the
+/// timeline it may happen only with the first party dropped off before the second boards.
+#[test]
+fn a_party_of_two_is_not_merged_into_one_free_seat() {
+    let mut h = Hub::with_placeholder();
+    let a = h.request(20, 20);
+    let b = h.request(20, 20);
+    h.pax(a, 2);
+    h.pax(b, 2);
+    let v1 = h.vehicle(3);
+    let v2 = h.vehicle(2);
+    h.reach(v1, a, 10);
+    h.reach(v1, b, 300);
+    h.reach(v2, b, 10);
+    let inst = h.build();
+    for (what, sol) in seat_runs(&inst) {
+        let on_v1 = stops_of(&sol, v1.0);
+        assert_eq!(sol.served_count, 2, "{what}");
+        if what.ends_with("Count") {
+            assert!(on_v1.iter().all(|s| s.0 != b.0), "{what}: {on_v1:?}");
+        } else if let Some(p) = on_v1.iter().position(|&s| s == (b.0, true)) {
+            let d = on_v1.iter().position(|&s| s == (a.0, false)).unwrap();
+            assert!(d < p, "{what}: {on_v1:?}");
+        }
+        if what.starts_with("gmomatch") {
+            let merged = step2(&sol, 0).iter().any(|r| r.merges.iter().any(|m| m.1 == v1.0 && m.0 == v2.0));
+            assert_eq!(merged, on_v1.iter().any(|s| s.0 == b.0), "{what}");
+        }
+    }
 }

@@ -187,14 +187,14 @@ fn replay(inst: &Instance, cfg: &GmoConfig, sol: &Solution) -> Result<(), TestCa
     prop_assert_eq!(&served, &assigned, "served = assigned in Step 1");
     let stop = rec["stop_reason"].as_str().unwrap();
     prop_assert_eq!(
-        stop == "NoRequests",
+        stop == "no-requests",
         sol.unserved.is_empty(),
         "stop {} with {} unserved",
         stop,
         sol.unserved.len()
     );
     if cfg.max_iterations.is_none() {
-        prop_assert!(stop != "MaxIterations");
+        prop_assert!(stop != "max-iterations");
     }
     Ok(())
 }
@@ -428,8 +428,8 @@ fn strategy_covers_the_interesting_cases() {
             ("merges", !merges.is_empty()),
             ("merge into en-route", into_enroute),
             ("several iterations", its >= 2),
-            ("NoRequests", rec["stop_reason"] == "NoRequests"),
-            ("NoFeasibleLink", rec["stop_reason"] == "NoFeasibleLink"),
+            ("no-requests", rec["stop_reason"] == "no-requests"),
+            ("no-feasible-link", rec["stop_reason"] == "no-feasible-link"),
         ] {
             *counts.entry(key).or_default() += usize::from(hit);
         }

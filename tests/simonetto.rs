@@ -747,3 +747,52 @@ fn generated_batches_cover_the_interesting_cases() {
     assert!(contested >= 5, "{contested} batches with more quotes than requests");
     assert!(enroute_matched >= 5, "{enroute_matched} batches matching an en-route vehicle");
 }
+
+/// Simonetto's details deserialise into the typed record and back; the settings are written as the
+/// `--set` values spell them (`exact` as `{"stops": 8}` or `{"passengers": 2}`, not `"Stops(8)"`).
+#[test]
+fn details_are_the_typed_record() {
+    use ridematch::matching::gmomatch::Occupancy;
+    use ridematch::matching::simonetto::{paper_config, SimonettoConfig, SimonettoCost, SimonettoDetails};
+    use ridematch::matching::{ExactRule, Reach};
+    let net = network(4);
+    let inst = generate_batch(
+        &net.spec,
+        &net.oracle,
+        &net.gravity,
+        &BatchConfig { vehicles: 6, requests: 10, seed: 5, ..BatchConfig::default() },
+    )
+    .unwrap();
+    for (settings, want) in [
+        (vec![], SimonettoConfig::default()),
+        (vec!["preset=paper"], paper_config()),
+        (
+            vec!["cost=drive", "context=now", "exhaustive_max_passengers=3", "occupancy=count", "rounds=2"],
+            SimonettoConfig {
+                cost: SimonettoCost::Drive,
+                context: Reach::FromNow,
+                exact: ExactRule::Passengers(3),
+                occupancy: Occupancy::Count,
+                rounds: 2,
+                ..SimonettoConfig::default()
+            },
+        ),
+    ] {
+        let sol = smg(&settings, &inst);
+        let rec = record(&sol);
+        let d: SimonettoDetails = serde_json::from_value(rec.clone()).expect("details deserialise");
+        assert_eq!(serde_json::to_value(&d).unwrap(), *rec);
+        assert_eq!(d.config, want, "{settings:?}");
+        assert!(!d.rounds.is_empty() && d.rounds.len() <= want.rounds);
+        let assigned: usize = d.rounds.iter().map(|r| r.assigned.len()).sum();
+        assert_eq!(assigned, sol.served_count);
+        let text = serde_json::to_string(&rec["config"]).unwrap();
+        assert!(!text.contains('(') && !text.contains("From"), "{text}");
+    }
+    let paper = serde_json::to_value(paper_config()).unwrap();
+    assert_eq!(paper["exact"], serde_json::json!({ "passengers": 2 }));
+    assert_eq!((paper["cost"].as_str(), paper["context"].as_str()), (Some("total"), Some("now")));
+    let standalone = serde_json::to_value(SimonettoConfig::default()).unwrap();
+    assert_eq!(standalone["exact"], serde_json::json!({ "stops": 8 }));
+    assert_eq!(standalone["occupancy"], "timeline");
+}

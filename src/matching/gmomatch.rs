@@ -8,11 +8,12 @@ use crate::model::{Instance, RequestId, Seconds, VehicleId};
 use crate::routing::{merge_cost, merge_tour, Holding, PlanView, RouteCost, SearchStats};
 use crate::Error;
 use ridematch_solvers::matching::{max_weight_matching, Objective, WeightedGraph};
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Link cost of Step 1 and Step 2 (SPEC §2 [D]: total).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Link cost of Step 1 and Step 2 (default: total).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum CostMode {
     /// `c_rv` = the new plan's route duration; `c_vv'` = `v'`'s route duration after the merge.
     Total,
@@ -21,7 +22,8 @@ pub enum CostMode {
 }
 
 /// Edge weights of the Step-2 matching.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum MergeWeight {
     /// [D] Maximum cardinality, then minimum total `c_vv'` (the paper negates costs; without forcing
     /// cardinality a minimum-cost matching would be empty).
@@ -33,34 +35,39 @@ pub enum MergeWeight {
 /// How Step 1 solves assignment problem (5): the assignment shared with Simonetto's baseline.
 pub use super::step1::AssignSolver as Step1Solver;
 
-/// How z0 (an empty seat) and z3' (free seats) count occupancy.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How z0 (an empty seat) and z3' (free seats) count occupancy (shared with Simonetto's baseline).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Occupancy {
-    /// [D] Paper semantics: onboard + scheduled passengers (seats) against the capacity.
+    /// [D] Paper semantics: onboard + scheduled passengers (seats) against the capacity: a party of
+    /// `pax` is offered only to a vehicle with `pax` free seats (z0), and moved only into one (z3').
     Count,
     /// Time-varying: no count filter; PathCost enforces the capacity along the route's timeline, so a
     /// vehicle that will drop riders before it picks new ones up can take more.
     Timeline,
 }
 
-/// GMOMatch's settings (`ridematch solve --algo gmomatch --set key=value`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// GMOMatch's settings (`ridematch solve --algo gmomatch --set key=value`), written into the
+/// solution's details as they were used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct GmoConfig {
-    /// `cost = total|marginal`.
+    /// `cost = total|marginal` (default `total`).
     pub cost: CostMode,
-    /// `merge_weight = max-cardinality|savings`.
+    /// `merge_weight = max-cardinality|savings` (default `max-cardinality`).
     pub merge_weight: MergeWeight,
-    /// `step1 = hungarian|lp`.
+    /// `step1 = hungarian|lp` (default `hungarian`).
     pub step1: Step1Solver,
-    /// `occupancy = count|timeline`.
+    /// `occupancy = count|timeline` (default `count`).
     pub occupancy: Occupancy,
-    /// `exhaustive_max_passengers = 2`: PathCost is exhaustive up to this many scheduled passengers.
+    /// `exhaustive_max_passengers = 0..=4` (default 2, [`MAX_EXHAUSTIVE_PASSENGERS`]): PathCost is
+    /// exhaustive up to this many scheduled passengers.
     pub exhaustive_max_passengers: usize,
-    /// `max_candidates = K|unlimited`: keep the K candidate vehicles with the smallest pickup ETA.
+    /// `max_candidates = 1..=10^7|unlimited` (default unlimited, [`MAX_COUNT`]): keep the K candidate
+    /// vehicles with the smallest pickup ETA.
     pub max_candidates: Option<usize>,
-    /// `step2 = on|off`.
+    /// `step2 = on|off` (default on).
     pub step2: bool,
-    /// `max_iterations = N|unlimited`: cap on main iterations.
+    /// `max_iterations = 1..=10^7|unlimited` (default unlimited): cap on main iterations.
     pub max_iterations: Option<usize>,
 }
 
@@ -136,19 +143,6 @@ impl GmoConfig {
             exact: ExactRule::Passengers(self.exhaustive_max_passengers),
         }
     }
-
-    fn as_json(&self) -> serde_json::Value {
-        json!({
-            "cost": format!("{:?}", self.cost).to_lowercase(),
-            "merge_weight": match self.merge_weight { MergeWeight::MaxCardinality => "max-cardinality", MergeWeight::Savings => "savings" },
-            "step1": format!("{:?}", self.step1).to_lowercase(),
-            "occupancy": format!("{:?}", self.occupancy).to_lowercase(),
-            "exhaustive_max_passengers": self.exhaustive_max_passengers,
-            "max_candidates": self.max_candidates,
-            "step2": self.step2,
-            "max_iterations": self.max_iterations,
-        })
-    }
 }
 
 /// The GMOMatch matcher.
@@ -166,7 +160,8 @@ impl GmoMatch {
 }
 
 /// Why the main loop stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum StopReason {
     /// `R = ∅`: every pool request is assigned.
     NoRequests,
@@ -174,6 +169,55 @@ pub enum StopReason {
     NoFeasibleLink,
     /// The `max_iterations` cap.
     MaxIterations,
+}
+
+/// A chosen link `[request, vehicle, cost]`: Step 1's `(r, v, c_rv)`, or Step 2's `(v, v', c_vv')`
+/// (the riders of `v` move into `v'`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LinkRecord(pub u32, pub u32, pub Seconds);
+
+/// Step 1 of one main iteration.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Step1Record {
+    /// Feasible links `|L|`.
+    pub links: usize,
+    /// The assignment: `[request, vehicle, c_rv]` per assigned link, in assignment order.
+    pub assigned: Vec<LinkRecord>,
+}
+
+/// One Step-2 round (Step 2 repeats until the vehicle graph has no link or the matching is empty).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Step2Round {
+    /// Links of the vehicle graph `G_v`.
+    pub links: usize,
+    /// The merges: `[from, to, c_vv']` per matched link, by increasing vehicle pair.
+    pub merges: Vec<LinkRecord>,
+}
+
+/// One main iteration: Step 1, then the Step-2 rounds.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct IterationRecord {
+    /// Step 1.
+    pub step1: Step1Record,
+    /// Step 2's rounds (empty with `step2 = off`).
+    pub step2: Vec<Step2Round>,
+}
+
+/// What GMOMatch writes into `details["gmomatch"]`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GmoDetails {
+    /// The settings used.
+    pub config: GmoConfig,
+    /// Why the main loop stopped.
+    pub stop_reason: StopReason,
+    /// Main iterations run (`iterations.len()`).
+    pub main_iterations: usize,
+    /// Every main iteration.
+    pub iterations: Vec<IterationRecord>,
+    /// Insertion positions PathCost checked (all iterations, Steps 1 and 2).
+    pub positions_checked: u64,
+    /// Step-1 assignments that `step1 = lp` left to the Hungarian solver (the LP point was not integral).
+    pub step1_lp_fallbacks: usize,
 }
 
 impl Matcher for GmoMatch {
@@ -223,24 +267,22 @@ impl Matcher for GmoMatch {
                     rounds.push(round);
                 }
             }
-            iterations.push(json!({
-                "step1": { "links": links.len(), "assigned": step1_record },
-                "step2": rounds,
-            }));
+            iterations.push(IterationRecord {
+                step1: Step1Record { links: links.len(), assigned: step1_record },
+                step2: rounds,
+            });
             pool = pool.iter().zip(&assigned).filter(|(_, &a)| !a).map(|(&r, _)| r).collect();
         };
+        let record = GmoDetails {
+            config: cfg,
+            stop_reason: stop,
+            main_iterations: iterations.len(),
+            iterations,
+            positions_checked: stats.positions,
+            step1_lp_fallbacks: lp_fallbacks,
+        };
         let mut details = BTreeMap::new();
-        details.insert(
-            "gmomatch".into(),
-            json!({
-                "config": cfg.as_json(),
-                "stop_reason": format!("{stop:?}"),
-                "main_iterations": iterations.len(),
-                "iterations": iterations,
-                "positions_checked": stats.positions,
-                "step1_lp_fallbacks": lp_fallbacks,
-            }),
-        );
+        details.insert("gmomatch".into(), serde_json::to_value(record).expect("the details serialise"));
         Ok(MatchOutcome {
             plans: st.plans,
             holding: Holding::Own,
@@ -258,7 +300,7 @@ pub(crate) struct Step1Output {
     /// Whether each pool request (by pool index) was assigned.
     pub assigned: Vec<bool>,
     /// `[request, vehicle, c_rv]` of each assigned link.
-    pub record: Vec<serde_json::Value>,
+    pub record: Vec<LinkRecord>,
 }
 
 /// Gives every chosen link's vehicle its new plan (the same search that priced the link).
@@ -283,7 +325,7 @@ pub(crate) fn apply_step1(
         st.set_plan(v, priced.plan, priced.cost, seats);
         members[v.index()].push(r);
         assigned[link.request] = true;
-        record.push(json!([r.0, v.0, link.cost]));
+        record.push(LinkRecord(r.0, v.0, link.cost));
     }
     Step1Output { members, assigned, record }
 }
@@ -369,7 +411,7 @@ fn step2_round(
     cfg: GmoConfig,
     phases: &mut Phases,
     stats: &mut SearchStats,
-) -> Option<serde_json::Value> {
+) -> Option<Step2Round> {
     let inst = st.inst;
     let edges = phases.cost(|| vehicle_graph(st, members, idle, feasible_sets, pool, cfg, stats));
     if edges.is_empty() {
@@ -392,9 +434,9 @@ fn step2_round(
         members[to.index()].extend(moved);
         st.set_plan(to, priced.plan, priced.cost, seats);
         st.set_plan(from, Vec::new(), 0, 0);
-        record.push(json!([from.0, to.0, cost]));
+        record.push(LinkRecord(from.0, to.0, cost));
     }
-    Some(json!({ "links": edges.len(), "merges": record }))
+    Some(Step2Round { links: edges.len(), merges: record })
 }
 
 /// The Step-2 matching of the vehicle graph (Edmonds' blossom) under `merge_weight`: the chosen links, by

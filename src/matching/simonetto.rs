@@ -2,6 +2,7 @@
 //! cost of adding one request to each candidate vehicle, and one linear assignment per update, so that
 //! each vehicle takes at most one new request and assigned requests are final.
 
+use super::gmomatch::{LinkRecord, Occupancy};
 use super::rebalance::rebalance;
 use super::step1::{self, AssignSolver, ExactRule, Fleet, LinkSpec, Reach};
 use super::{
@@ -10,46 +11,75 @@ use super::{
 use crate::model::{Instance, RequestId};
 use crate::routing::{Holding, RouteCost, SearchStats};
 use crate::Error;
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Simonetto's settings (`ridematch solve --algo simonetto --set key=value`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The link cost of Simonetto's assignment (`cost = delay|drive|duration|total`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SimonettoCost {
+    /// The increase in passenger delay (the stand-alone default).
+    Delay,
+    /// The increase in drive time.
+    Drive,
+    /// The increase in route duration.
+    Duration,
+    /// The new plan's total route duration (GMOMatch's Step-1 cost, used when reproducing the paper).
+    Total,
+}
+
+impl SimonettoCost {
+    /// The functional PathCost minimises.
+    pub fn route_cost(self) -> RouteCost {
+        match self {
+            SimonettoCost::Delay => RouteCost::Delay,
+            SimonettoCost::Drive => RouteCost::Drive,
+            SimonettoCost::Duration | SimonettoCost::Total => RouteCost::Duration,
+        }
+    }
+
+    /// Whether the link cost is the increase (all but `total`).
+    pub fn incremental(self) -> bool {
+        self != SimonettoCost::Total
+    }
+}
+
+/// Simonetto's settings (`ridematch solve --algo simonetto --set key=value`), written into the
+/// solution's details as they were used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SimonettoConfig {
-    /// `cost = delay|drive|duration|total`: incremental passenger delay (the stand-alone default),
-    /// incremental drive time, incremental route duration, or the new plan's total route duration
-    /// (GMOMatch's Step-1 cost, used when reproducing the paper).
-    pub cost: RouteCost,
-    /// Whether the link cost is the increase (`delay`, `drive`, `duration`) or the total (`total`).
-    pub incremental: bool,
-    /// `context = anchor|now`: reachability from the vehicle's anchor time (BASELINES.md §2.3) or from
-    /// the update time (GMOMatch's search space).
-    pub reach: Reach,
-    /// `max_candidates = K|unlimited`: the K nearest candidates by pickup ETA.
+    /// `cost = delay|drive|duration|total` (default `delay`).
+    pub cost: SimonettoCost,
+    /// `context = anchor|now` (default `anchor`): reachability from the vehicle's anchor time (context
+    /// mapping) or from the update time (GMOMatch's search space).
+    pub context: Reach,
+    /// `max_candidates = 1..=10^7|unlimited` (default unlimited): the K nearest candidates by pickup ETA.
     pub max_candidates: Option<usize>,
-    /// `max_plan_stops = N|unlimited`: skip vehicles whose plan already has N stops.
+    /// `max_plan_stops = 1..=10^7|unlimited` (default unlimited): skip vehicles whose plan already has N
+    /// stops.
     pub max_plan_stops: Option<usize>,
-    /// `max_exact_stops = 8` (exhaustive when the new plan has at most that many stops), or, with
-    /// `exhaustive_max_passengers = P`, GMOMatch's PathCost rule.
+    /// `max_exact_stops = 0..=10` (default 8: exhaustive when the new plan has at most that many stops),
+    /// or `exhaustive_max_passengers = 0..=4` (GMOMatch's PathCost rule); not both.
     pub exact: ExactRule,
-    /// `occupancy = timeline|count`: count semantics adds GMOMatch's z0 filter (an empty seat).
-    pub seat_count: bool,
-    /// `rounds = 1`: assignment rounds per update (more is an extension, off when reproducing).
+    /// `occupancy = timeline|count` (default `timeline`): count semantics adds GMOMatch's z0 filter (a
+    /// party of `pax` needs `pax` free seats).
+    pub occupancy: Occupancy,
+    /// `rounds = 1..=100` (default 1): assignment rounds per update (more is an extension, off when
+    /// reproducing).
     pub rounds: usize,
-    /// `rebalancing = off|on`.
+    /// `rebalancing = off|on` (default off).
     pub rebalancing: bool,
 }
 
 impl Default for SimonettoConfig {
     fn default() -> Self {
         SimonettoConfig {
-            cost: RouteCost::Delay,
-            incremental: true,
-            reach: Reach::FromAnchor,
+            cost: SimonettoCost::Delay,
+            context: Reach::FromAnchor,
             max_candidates: None,
             max_plan_stops: None,
             exact: ExactRule::Stops(8),
-            seat_count: false,
+            occupancy: Occupancy::Timeline,
             rounds: 1,
             rebalancing: false,
         }
@@ -60,11 +90,10 @@ impl Default for SimonettoConfig {
 /// PathCost rule and z0, i.e. "Step 1 contains every stage of Simonetto's method".
 pub fn paper_config() -> SimonettoConfig {
     SimonettoConfig {
-        cost: RouteCost::Duration,
-        incremental: false,
-        reach: Reach::FromNow,
+        cost: SimonettoCost::Total,
+        context: Reach::FromNow,
         exact: ExactRule::Passengers(2),
-        seat_count: true,
+        occupancy: Occupancy::Count,
         ..SimonettoConfig::default()
     }
 }
@@ -92,15 +121,15 @@ impl SimonettoConfig {
             _ => SimonettoConfig::default(),
         };
         if let Some(cost) = s.get("cost") {
-            (c.cost, c.incremental) = match s.choice("cost", &["delay", "drive", "duration", "total"], cost)? {
-                "delay" => (RouteCost::Delay, true),
-                "drive" => (RouteCost::Drive, true),
-                "duration" => (RouteCost::Duration, true),
-                _ => (RouteCost::Duration, false),
+            c.cost = match s.choice("cost", &["delay", "drive", "duration", "total"], cost)? {
+                "delay" => SimonettoCost::Delay,
+                "drive" => SimonettoCost::Drive,
+                "duration" => SimonettoCost::Duration,
+                _ => SimonettoCost::Total,
             };
         }
         if s.get("context").is_some() {
-            c.reach = match s.choice("context", &["anchor", "now"], "anchor")? {
+            c.context = match s.choice("context", &["anchor", "now"], "anchor")? {
                 "now" => Reach::FromNow,
                 _ => Reach::FromAnchor,
             };
@@ -122,7 +151,10 @@ impl SimonettoConfig {
             (None, None) => {}
         }
         if s.get("occupancy").is_some() {
-            c.seat_count = s.choice("occupancy", &["timeline", "count"], "timeline")? == "count";
+            c.occupancy = match s.choice("occupancy", &["timeline", "count"], "timeline")? {
+                "count" => Occupancy::Count,
+                _ => Occupancy::Timeline,
+            };
         }
         c.rounds = s.number("rounds", c.rounds, 1..=MAX_ROUNDS)?;
         if c.rounds == 0 {
@@ -130,20 +162,6 @@ impl SimonettoConfig {
         }
         c.rebalancing = s.choice("rebalancing", &["off", "on"], if c.rebalancing { "on" } else { "off" })? == "on";
         Ok(c)
-    }
-
-    fn as_json(&self) -> serde_json::Value {
-        json!({
-            "cost": format!("{:?}", self.cost).to_lowercase(),
-            "incremental": self.incremental,
-            "context": match self.reach { Reach::FromNow => "now", Reach::FromAnchor => "anchor" },
-            "max_candidates": self.max_candidates,
-            "max_plan_stops": self.max_plan_stops,
-            "exact": format!("{:?}", self.exact),
-            "occupancy": if self.seat_count { "count" } else { "timeline" },
-            "rounds": self.rounds,
-            "rebalancing": self.rebalancing,
-        })
     }
 }
 
@@ -161,6 +179,26 @@ impl Simonetto {
     }
 }
 
+/// One assignment round.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SimonettoRound {
+    /// Feasible links.
+    pub links: usize,
+    /// `[request, vehicle, cost]` per assigned link (at most one new request per vehicle).
+    pub assigned: Vec<LinkRecord>,
+}
+
+/// What Simonetto writes into `details["simonetto"]`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SimonettoDetails {
+    /// The settings used.
+    pub config: SimonettoConfig,
+    /// Every assignment round run.
+    pub rounds: Vec<SimonettoRound>,
+    /// Insertion positions PathCost checked.
+    pub positions_checked: u64,
+}
+
 impl Matcher for Simonetto {
     fn name(&self) -> &'static str {
         "simonetto"
@@ -169,12 +207,12 @@ impl Matcher for Simonetto {
     fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
         let cfg = self.config;
         let spec = LinkSpec {
-            seat_count: cfg.seat_count,
-            reach: cfg.reach,
+            seat_count: cfg.occupancy == Occupancy::Count,
+            reach: cfg.context,
             max_candidates: cfg.max_candidates,
             max_plan_stops: cfg.max_plan_stops,
-            cost: cfg.cost,
-            incremental: cfg.incremental,
+            cost: cfg.cost.route_cost(),
+            incremental: cfg.cost.incremental(),
             exact: cfg.exact,
         };
         let mut fleet = Fleet::new(inst);
@@ -203,18 +241,16 @@ impl Matcher for Simonetto {
                     crate::routing::PlanView::new(inst, l.vehicle, &plan).map_or(0, |p| p.cost(RouteCost::Duration));
                 fleet.set_plan(l.vehicle, plan, duration, seats);
                 assigned[l.request] = true;
-                record.push(json!([r.0, l.vehicle.0, l.cost]));
+                record.push(LinkRecord(r.0, l.vehicle.0, l.cost));
             }
-            rounds.push(json!({ "links": links.len(), "assigned": record }));
+            rounds.push(SimonettoRound { links: links.len(), assigned: record });
             pool = pool.iter().zip(&assigned).filter(|(_, &a)| !a).map(|(&r, _)| r).collect();
         }
         let moves =
             if cfg.rebalancing { phases.solution(|| rebalance(inst, &fleet.plans, &pool))? } else { Vec::new() };
         let mut details = BTreeMap::new();
-        details.insert(
-            "simonetto".into(),
-            json!({ "config": cfg.as_json(), "rounds": rounds, "positions_checked": stats.positions }),
-        );
+        let record = SimonettoDetails { config: cfg, rounds, positions_checked: stats.positions };
+        details.insert("simonetto".into(), serde_json::to_value(record).expect("the details serialise"));
         Ok(MatchOutcome {
             plans: fleet.plans,
             holding: Holding::Own,

@@ -5,6 +5,7 @@ use crate::model::{Instance, RequestId, Seconds, Stop, VehicleId};
 use crate::routing::{add_request, price_request, PlanView, Priced, RouteCost, SearchStats};
 use crate::Error;
 use ridematch_solvers::assignment::{solve_sparse, SparseCosts};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The working state of one update: every vehicle's current plan, its seats taken and its route
@@ -44,28 +45,34 @@ impl<'a> Fleet<'a> {
     }
 }
 
-/// When a vehicle is a candidate for a request (the search space, Eq. 3, or context mapping).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// When a vehicle is a candidate for a request (the search space, Eq. 3, or context mapping); written
+/// `now` and `anchor`, as the `context` setting spells them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Reach {
-    /// `t + tt(anchor_v, O_r) ≤ q_r` (SPEC §2, the paper's search space in its valid tight form).
+    /// `t + tt(anchor_v, O_r) ≤ q_r` (the paper's search space in its valid tight form).
+    #[serde(rename = "now")]
     FromNow,
-    /// `anchor_time_v + tt(anchor_v, O_r) ≤ q_r` (BASELINES.md §2.3 context mapping).
+    /// `anchor_time_v + tt(anchor_v, O_r) ≤ q_r` (Simonetto's context mapping).
+    #[serde(rename = "anchor")]
     FromAnchor,
 }
 
-/// Whether PathCost searches exhaustively or inserts (Algorithm 1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Whether PathCost searches exhaustively or inserts (Algorithm 1); written `{"passengers": P}` or
+/// `{"stops": N}`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum ExactRule {
     /// Exhaustive when the plan holds at most this many scheduled passengers (the paper: 2).
     Passengers(usize),
-    /// Exhaustive when the new plan has at most this many stops (BASELINES.md §2.4: 8).
+    /// Exhaustive when the new plan has at most this many stops (Simonetto's default: 8).
     Stops(usize),
 }
 
 /// How links are built and priced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct LinkSpec {
-    /// z0 by seat count (`true`) or no count filter (capacity along the timeline only).
+    /// z0 by seat count (`true`: a party of `pax` needs `pax` free seats) or no count filter (capacity
+    /// along the timeline only).
     pub seat_count: bool,
     pub reach: Reach,
     pub max_candidates: Option<usize>,
@@ -120,6 +127,9 @@ pub(crate) fn links(
         let mut cands: Vec<(Seconds, VehicleId)> = available
             .iter()
             .filter_map(|&v| {
+                if spec.seat_count && fleet.free_seats(v) < i64::from(req.pax) {
+                    return None; // z0: the whole party needs a seat
+                }
                 let veh = inst.vehicle(v);
                 let start = match spec.reach {
                     Reach::FromNow => inst.now(),
@@ -160,7 +170,8 @@ pub(crate) fn links(
 }
 
 /// How the assignment problem (5) is solved.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum AssignSolver {
     /// [D] Exact shortest augmenting path (Hungarian): maximum cardinality, then minimum cost.
     Hungarian,

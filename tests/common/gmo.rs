@@ -94,6 +94,11 @@ impl Hub {
         id
     }
 
+    /// Sets the party size `pax_r`.
+    pub fn pax(&mut self, r: RequestId, pax: u32) {
+        self.requests[r.index()].pax = pax;
+    }
+
     /// Sets `q_r` and `l_r`.
     pub fn windows(&mut self, r: RequestId, q: Seconds, l: Seconds) {
         let req = &mut self.requests[r.index()];

@@ -223,6 +223,19 @@ fn enumerated_case(
     for (&r, &p) in case.new.iter().zip(pax) {
         file.requests[r.index()].pax = p;
     }
+    if zones && seed.is_multiple_of(3) && case.new.len() == 2 {
+        // Through the shortcut: a ride 0 → 19 (direct 140 s) that arrives early, 2 s after boarding, when
+        // the vehicle stops at the zone (node 20) on the way, for the other new ride 0 → 20. Its
+        // passenger delay is then negative, so delay can fall along a route.
+        let n = |k: u32| ridematch::model::NodeId(k);
+        for (&r, (o, d)) in case.new.iter().zip([(n(0), n(19)), (n(0), n(20))]) {
+            let q = &mut file.requests[r.index()];
+            let direct = case.inst.oracle().tt(o, d)?;
+            (q.origin, q.destination) = (o, d);
+            q.latest_departure = q.earliest_departure + 400;
+            q.latest_arrival = q.earliest_departure + direct + 400;
+        }
+    }
     let inst = Instance::new(file, case.inst.oracle_arc()).ok()?;
     let mut pickups = inst.vehicle(V0).assigned.clone();
     pickups.extend(&case.new);
@@ -272,8 +285,8 @@ proptest! {
 
 /// The cases above do reach what they are meant to: waits (route duration above drive time plus
 /// dwell), dwell, infeasible requests, zone shortcuts, and minima of the three functionals reached by
-/// different orders (on 400 fixed seeds: 99 with waits, 108 infeasible, 102 where the least-duration
-/// route is not the least-drive or least-delay one, 150 on the zone network).
+/// different orders (on 400 fixed seeds: 99 with waits, 104 infeasible, 97 where the least-duration
+/// route is not the least-drive or least-delay one, 154 on the zone network).
 #[test]
 fn enumerated_cases_cover_waits_dwell_and_zones() {
     let (mut waits, mut infeasible, mut split, mut zone_cases) = (0, 0, 0, 0);

@@ -9,6 +9,7 @@ use ridematch::matching::simonetto::{paper_config, Simonetto, SimonettoDetails};
 use ridematch::matching::{by_name, solve, Settings};
 use ridematch::model::{Instance, Solution, StopKind};
 use ridematch::network::{downtown, TravelTimes};
+use ridematch::routing::Holding;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -23,7 +24,7 @@ fn downtown_gravity() -> (Arc<TravelTimes>, OdSampler) {
 /// Solved, verified by `solve` and again by the checker on its own.
 fn verified(inst: &Instance, sol: Solution) -> Solution {
     assert!(sol.verified, "{}", sol.algorithm);
-    assert!(check_solution(inst, &sol).ok(), "{}: the checker refuses it", sol.algorithm);
+    assert!(check_solution(inst, &sol, Holding::Own).ok(), "{}: the checker refuses it", sol.algorithm);
     sol
 }
 

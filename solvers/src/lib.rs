@@ -17,6 +17,7 @@ pub mod error;
 pub mod io;
 pub mod lp;
 pub mod matching;
+mod radix;
 pub mod tu;
 
 pub use error::{Result, SolverError};

@@ -347,6 +347,19 @@ fn many_copies_of_a_nested_case() {
     assert_eq!(m.weight, one.weight * copies as i64);
 }
 
+/// Both objectives on a graph too large for brute force: each certificate holds, the maximum-cardinality
+/// run matches the independent unweighted algorithm and weighs no more than the maximum-weight one.
+fn certified_both_ways(n: usize, edges: &[(usize, usize, i64)]) -> (Matching, Matching) {
+    let g = WeightedGraph::new(n, edges).unwrap();
+    let m = max_weight_matching(&g, MaxWeight);
+    assert_eq!(verify_certificate(&g, &m), Ok(()));
+    let c = max_weight_matching(&g, MaxCard);
+    assert_eq!(verify_certificate(&g, &c), Ok(()));
+    assert_eq!(c.cardinality, max_cardinality(&g));
+    assert!(c.weight <= m.weight);
+    (m, c)
+}
+
 /// Random graphs far beyond brute force (up to 400 vertices, sparse to dense, few or many distinct weights):
 /// the dual certificate proves optimality, and in maximum-cardinality mode the cardinality matches the
 /// independent unweighted algorithm.
@@ -370,12 +383,27 @@ proptest! {
 
     #[test]
     fn medium_random_graphs_have_valid_certificates((n, edges) in medium_graph()) {
-        let g = WeightedGraph::new(n, &edges).unwrap();
-        let m = max_weight_matching(&g, MaxWeight);
-        prop_assert_eq!(verify_certificate(&g, &m), Ok(()));
-        let c = max_weight_matching(&g, MaxCard);
-        prop_assert_eq!(verify_certificate(&g, &c), Ok(()));
-        prop_assert_eq!(c.cardinality, max_cardinality(&g));
-        prop_assert!(c.weight <= m.weight);
+        certified_both_ways(n, &edges);
+    }
+}
+
+/// The peer benchmark's sizes (10,000 vertices, 50,000 edges) with heavily tied weights, where the order of
+/// events at equal times decides how large the trees grow: certificates for both objectives, all weights
+/// equal (a maximum matching) and weights in {1, 2, 3}.
+#[test]
+fn large_tied_graphs_have_valid_certificates() {
+    let n = 10_000;
+    for wmax in [1u64, 3] {
+        let mut next = common::xorshift(42 + wmax);
+        let edges: Vec<_> = (0..50_000)
+            .filter_map(|_| {
+                let (a, b) = ((next() % n as u64) as usize, (next() % n as u64) as usize);
+                (a != b).then(|| (a, b, (next() % wmax) as i64 + 1))
+            })
+            .collect();
+        let (m, c) = certified_both_ways(n, &edges);
+        if wmax == 1 {
+            assert_eq!((m.cardinality as i64, c.weight), (m.weight, m.weight));
+        }
     }
 }

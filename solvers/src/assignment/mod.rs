@@ -23,7 +23,6 @@ use crate::error::{Result, SolverError};
 
 mod dense;
 mod jv;
-mod radix;
 mod sparse;
 
 use dense::{dense_hungarian, dense_jv};

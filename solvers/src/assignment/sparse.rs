@@ -2,8 +2,8 @@
 //! row-by-row order when it is exact and in the all-free-rows order otherwise.
 
 use super::jv::{augmenting_row_reduction, column_reduction, reduction_transfer};
-use super::radix::RadixHeap;
 use super::{Assignment, SparseCosts, INF, NONE};
+use crate::radix::RadixHeap;
 
 pub(super) fn solve_oriented(costs: &SparseCosts) -> Assignment {
     row_by_row(costs).unwrap_or_else(|| all_free_rows(costs))
@@ -18,7 +18,7 @@ struct Workspace {
     touched: Vec<u32>,
     finalized: Vec<u32>,
     /// Keyed by `2·distance + [column matched]`: among equal distances a free column pops first.
-    heap: RadixHeap,
+    heap: RadixHeap<u32>,
     /// A free column reached at the current minimum distance: it ends the search at once.
     sink: Option<(usize, i64)>,
 }

@@ -3,8 +3,9 @@
 //! The algorithm is Edmonds' primal–dual blossom method organised as in Galil, Micali and Gabow (SIAM J.
 //! Comput. 15(1), 1986) and Galil's survey ("Efficient algorithms for finding maximum matching in graphs",
 //! ACM Computing Surveys 18(1), 1986): the alternating forest survives augmentations (only the two trees
-//! joined by an augmenting path are dissolved), and the next dual change is read from binary heaps instead
-//! of a scan over all vertices. Vertex duals `y` and blossom duals `z` are kept in units of half a weight,
+//! joined by an augmenting path are dissolved), and the next dual change is read from an event queue instead
+//! of a scan over all vertices (a radix heap, since event times are integers that never go below the current
+//! one; equal times come out first in, first out, which grows the trees breadth-first). Vertex duals `y` and blossom duals `z` are kept in units of half a weight,
 //! i.e. slack `π(uv) = y_u + y_v − 2·w(uv) + 2·Σ_{B ∋ u,v} z_B`, so that with integer weights every dual
 //! stays an integer. The result carries the duals, and [`verify_certificate`] checks them independently.
 //!
@@ -129,9 +130,10 @@ impl Matching {
 ///
 /// Complexity: an S-vertex keeps its label until its tree dissolves, which happens only at an augmentation
 /// or when a dual reaches 0 (at most `n` such events in all), so each vertex's edges are pushed into the
-/// event heaps O(n) times: O(n · m · log m) time, times at most the blossom nesting depth for the rescans
-/// of sub-blossoms that a T-blossom expansion leaves unlabelled. Far less in practice, since only the trees
-/// involved dissolve (10,000 vertices / 50,000 edges: about 0.1 s). Memory O(n + m) plus the heaps'
+/// event queue O(n) times, and each entry moves at most 64 times inside the radix heap: O(n · m) time, times
+/// at most the blossom nesting depth for the rescans of sub-blossoms that a T-blossom expansion leaves
+/// unlabelled. Far less in practice, since only the trees involved dissolve (10,000 vertices / 50,000 edges:
+/// 0.05–0.25 s on a loaded 2-core machine, whether the weights are mostly distinct or all in {1, 2, 3}). Memory O(n + m) plus the queue's
 /// pending entries.
 ///
 /// Never fails (the graph was validated). Under `debug_assertions` the dual certificate is verified and a

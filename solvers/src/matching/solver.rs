@@ -1,5 +1,6 @@
 //! The primal–dual blossom algorithm with an alternating forest kept across augmentations and the four
-//! kinds of dual change found in binary heaps (Galil, Micali and Gabow's organisation, with lazy deletion).
+//! kinds of dual change found in one event queue (Galil, Micali and Gabow's organisation, with lazy
+//! deletion).
 //!
 //! Units: vertex duals `y` and blossom duals `z` in half weights, slack `y_u + y_v − 2w + 2Σz`.
 //! Lazy duals: `t` is the total dual change so far. A vertex in an S-blossom stores `y + t`, one in a
@@ -10,16 +11,19 @@
 //! - `JOIN`: an edge between two S-blossoms becomes tight (at half its slack: both ends move);
 //! - `EXPAND`: a T-blossom dual reaches 0 at `t = stored z`.
 //!
-//! Heap entries are checked when they reach the top (still the same kind of edge, same key), so stale
-//! ones cost nothing but their push. Every free vertex with a positive dual is the root of a tree; an
+//! Queue entries are checked when they come out (still the same kind of edge, same key), so stale ones
+//! cost nothing but their push. Events at the same time come out in the order they were scheduled: the
+//! trees then grow breadth-first and meet while they are small, which matters when weights are heavily
+//! tied (weights in {1, 2, 3} on 10,000 vertices / 50,000 edges: 0.25 million events scheduled, against 0.9
+//! million with binary heaps ordered by edge index and 9 million when equal times came out last in, first
+//! out). Every free vertex with a positive dual is the root of a tree; an
 //! augmentation dissolves just the two trees it joins. The initial duals are each vertex's largest
 //! incident weight (maximum weight) with a greedy matching on tight edges; free vertices get even duals so
 //! that all roots share a parity and `JOIN` times are integers.
 
 use super::blossoms::{Blossoms, NIL};
 use super::WeightedGraph;
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use crate::radix::RadixHeap;
 
 const FREE: u8 = 0;
 const S: u8 = 1;
@@ -29,8 +33,6 @@ const JOIN: usize = 0;
 const GROW: usize = 1;
 const EXPAND: usize = 2;
 const ZERO: usize = 3;
-
-type Heap = BinaryHeap<Reverse<(i64, usize)>>;
 
 pub(super) struct Solution {
     pub mate: Vec<usize>,
@@ -60,7 +62,8 @@ pub(super) struct Solver<'g> {
     tree: Vec<usize>,
     /// Vertices labelled in each tree (may hold stale entries, checked against `tree`).
     members: Vec<Vec<usize>>,
-    heaps: [Heap; 4],
+    /// Events of all four kinds at their times (never below `t`, which starts at 0), item `4 · id + kind`.
+    events: RadixHeap<usize>,
     mark: Vec<u32>,
     stamp: u32,
     scratch: Vec<usize>,
@@ -113,7 +116,7 @@ impl<'g> Solver<'g> {
             t: 0,
             tree: vec![NIL; n],
             members: vec![Vec::new(); n],
-            heaps: Default::default(),
+            events: RadixHeap::first_in_first_out(),
             mark: vec![0; 2 * n],
             stamp: 0,
             scratch: Vec::new(),
@@ -171,7 +174,7 @@ impl<'g> Solver<'g> {
 
     fn push(&mut self, kind: usize, key: i64, id: usize) {
         debug_assert!(key >= self.t, "event in the past: kind {kind} key {key} t {}", self.t);
-        self.heaps[kind].push(Reverse((key, id)));
+        self.events.push(key as u64, 4 * id + kind);
     }
 
     /// Labels the unlabelled top-level blossom `b` (S or T, in the tree of `root`); S-vertices are scanned.
@@ -270,30 +273,14 @@ impl<'g> Solver<'g> {
         }
     }
 
-    fn peek(&mut self, kind: usize) -> Option<(i64, usize)> {
-        while let Some(&Reverse((key, id))) = self.heaps[kind].peek() {
-            if self.valid(kind, key, id) {
-                return Some((key, id));
-            }
-            self.heaps[kind].pop();
-        }
-        None
-    }
-
     pub fn run(mut self) -> Solution {
-        loop {
-            let mut best: Option<(i64, usize, usize)> = None;
-            for kind in [JOIN, GROW, EXPAND, ZERO] {
-                if let Some((key, id)) = self.peek(kind) {
-                    if best.is_none_or(|b| key < b.0) {
-                        best = Some((key, kind, id));
-                    }
-                }
+        while let Some((key, item)) = self.events.pop() {
+            let (key, kind, id) = (key as i64, item & 3, item >> 2);
+            if !self.valid(kind, key, id) {
+                continue;
             }
-            let Some((key, kind, id)) = best else { break };
             debug_assert!(key >= self.t);
             self.t = key;
-            self.heaps[kind].pop();
             match kind {
                 JOIN => self.join(id),
                 GROW => self.grow_or_augment(id),

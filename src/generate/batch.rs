@@ -202,7 +202,8 @@ fn window(id: RequestId, o: NodeId, d: NodeId, t_r: Seconds, h: Seconds, f: Seco
 }
 
 /// Builds one en-route vehicle's plan passenger by passenger, each candidate plan checked by the one
-/// schedule checker (through a one-vehicle instance).
+/// schedule checker (against a one-vehicle instance holding the passengers, built once per passenger
+/// tried: building and validating one per candidate insertion cost 90% of the generator's time).
 struct Planner<'a> {
     network_spec: &'a str,
     oracle: &'a Arc<TravelTimes>,
@@ -219,28 +220,13 @@ impl Planner<'_> {
         let id = RequestId(self.passengers.len() as u32);
         r.id = id;
         self.passengers.push((r, onboard));
-        let l = self.plan.len();
         let mut best: Option<(Seconds, Vec<Stop>)> = None;
-        let consider = |cand: Vec<Stop>, best: &mut Option<(Seconds, Vec<Stop>)>| {
-            if let Some(d) = self.duration(&cand) {
-                if best.as_ref().is_none_or(|b| d < b.0) {
-                    *best = Some((d, cand));
-                }
-            }
-        };
-        if onboard {
-            for j in 0..=l {
-                let mut cand = self.plan.clone();
-                cand.insert(j, Stop::dropoff(id));
-                consider(cand, &mut best);
-            }
-        } else {
-            for i in 0..=l {
-                for j in i..=l {
-                    let mut cand = self.plan.clone();
-                    cand.insert(j, Stop::dropoff(id));
-                    cand.insert(i, Stop::pickup(id));
-                    consider(cand, &mut best);
+        if let Some(inst) = self.instance() {
+            for cand in self.insertions(id, onboard) {
+                if let Some(d) = duration(&inst, &cand) {
+                    if best.as_ref().is_none_or(|b| d < b.0) {
+                        best = Some((d, cand));
+                    }
                 }
             }
         }
@@ -256,21 +242,113 @@ impl Planner<'_> {
         }
     }
 
-    /// Route duration of `plan` if the one-vehicle instance holding it is valid.
-    fn duration(&self, plan: &[Stop]) -> Option<Seconds> {
+    /// Every plan that inserts passenger `id` into the current plan (its drop-off only when on board), in
+    /// the order tried.
+    fn insertions(&self, id: RequestId, onboard: bool) -> Vec<Vec<Stop>> {
+        let l = self.plan.len();
+        let with = |stops: &[(usize, Stop)]| {
+            let mut cand = self.plan.clone();
+            for &(at, stop) in stops {
+                cand.insert(at, stop);
+            }
+            cand
+        };
+        if onboard {
+            (0..=l).map(|j| with(&[(j, Stop::dropoff(id))])).collect()
+        } else {
+            (0..=l)
+                .flat_map(|i| (i..=l).map(move |j| (i, j)))
+                .map(|(i, j)| with(&[(j, Stop::dropoff(id)), (i, Stop::pickup(id))]))
+                .collect()
+        }
+    }
+
+    /// The one-vehicle instance holding the passengers, its plans not checked (`None` if it is invalid
+    /// otherwise, so that no plan is).
+    fn instance(&self) -> Option<Instance> {
         let mut v = self.vehicle.clone();
         v.id = VehicleId(0);
         v.onboard = self.passengers.iter().filter(|p| p.1).map(|p| p.0.id).collect();
         v.assigned = self.passengers.iter().filter(|p| !p.1).map(|p| p.0.id).collect();
-        v.plan = plan.to_vec();
+        v.plan = vec![];
         let file = InstanceFile::new(
             self.network_spec,
             self.now,
             self.passengers.iter().map(|p| p.0.clone()).collect(),
             vec![v],
         );
-        let inst = Instance::new(file, Arc::clone(self.oracle)).ok()?;
-        let v = inst.vehicle(VehicleId(0));
-        crate::routing::check_plan(&inst, v.id, &v.plan, crate::routing::Holding::Own).ok().map(|s| s.route_duration)
+        Instance::new_unplanned(file, Arc::clone(self.oracle)).ok()
+    }
+}
+
+/// Route duration of `plan` for the vehicle of `inst` if the schedule checker accepts it (exactly when
+/// the instance holding that plan is valid).
+fn duration(inst: &Instance, plan: &[Stop]) -> Option<Seconds> {
+    crate::routing::check_plan(inst, VehicleId(0), plan, crate::routing::Holding::Own).ok().map(|s| s.route_duration)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::{DemandModel, Gravity};
+    use crate::network::downtown;
+
+    /// The route duration of `plan` the way the generator first computed it: a one-vehicle instance
+    /// holding that plan, validated, then the plan checked.
+    fn duration_of_instance_with(p: &Planner, plan: &[Stop]) -> Option<Seconds> {
+        let mut file = p.instance()?.file().clone();
+        file.vehicles[0].plan = plan.to_vec();
+        let inst = Instance::new(file, Arc::clone(p.oracle)).ok()?;
+        duration(&inst, &inst.vehicle(VehicleId(0)).plan)
+    }
+
+    /// One instance per passenger tried, every insertion checked against it, gives the same durations
+    /// (feasible or not) as one validated instance per insertion: the generator's output rests on it.
+    #[test]
+    fn one_instance_per_passenger_matches_one_instance_per_plan() {
+        let net = downtown();
+        let oracle = Arc::new(TravelTimes::free_flow(&net).unwrap());
+        let sampler = OdSampler::new(&net, &oracle, &DemandModel::Gravity(Gravity::default())).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let now = BatchConfig::default().now;
+        let (mut feasible, mut infeasible) = (0, 0);
+        for _ in 0..150 {
+            let vehicle = Vehicle {
+                id: VehicleId(0),
+                capacity: 4,
+                anchor: sampler.origin(&mut rng),
+                anchor_time: now + rng.gen_range(0..=20),
+                onboard: vec![],
+                assigned: vec![],
+                plan: vec![],
+            };
+            let mut p =
+                Planner { network_spec: "downtown", oracle: &oracle, now, vehicle, passengers: vec![], plan: vec![] };
+            for k in 0..4 {
+                let onboard = k < 2;
+                let (o, d) = sampler.pair(&mut rng);
+                let tt = |a, b| oracle.tt(a, b).unwrap();
+                let e = if onboard {
+                    p.vehicle.anchor_time - tt(o, p.vehicle.anchor) - rng.gen_range(0..=200)
+                } else {
+                    now - rng.gen_range(0..=150)
+                };
+                let id = RequestId(p.passengers.len() as u32);
+                p.passengers.push((window(id, o, d, e, tt(o, d), 300), onboard));
+                let inst = p.instance().expect("the passengers' fields are valid");
+                for cand in p.insertions(id, onboard) {
+                    let got = duration(&inst, &cand);
+                    assert_eq!(got, duration_of_instance_with(&p, &cand), "plan {cand:?}");
+                    if got.is_some() {
+                        feasible += 1;
+                    } else {
+                        infeasible += 1;
+                    }
+                }
+                let (r, _) = p.passengers.pop().unwrap();
+                p.try_add(r, onboard);
+            }
+        }
+        assert!(feasible > 100 && infeasible > 100, "{feasible} feasible, {infeasible} infeasible plans");
     }
 }

@@ -81,6 +81,23 @@ impl Instance {
     /// # Errors
     /// [`Error::Many`] (or a single [`Error::Invalid`]) listing every problem found.
     pub fn new(file: InstanceFile, oracle: Arc<TravelTimes>) -> Result<Self, Error> {
+        let inst = Self::new_unplanned(file, oracle)?;
+        // The existing plans, through the one schedule checker.
+        let mut problems = Vec::new();
+        for v in &inst.file.vehicles {
+            if let Err(violations) = schedule::check_plan(&inst, v.id, &v.plan, schedule::Holding::Own) {
+                for violation in violations {
+                    problems.push(Error::invalid(format!("vehicles[{}].plan", v.id.0), violation.to_string()));
+                }
+            }
+        }
+        Error::from_problems(problems)?;
+        Ok(inst)
+    }
+
+    /// Everything [`Instance::new`] checks except the vehicles' plans: for trying plans against the
+    /// instance with `check_plan`, which never reads a vehicle's stored plan (the generator does this).
+    pub(crate) fn new_unplanned(file: InstanceFile, oracle: Arc<TravelTimes>) -> Result<Self, Error> {
         let mut problems = Vec::new();
         let mut bad = |field: String, msg: String| problems.push(Error::invalid(field, msg));
         if file.format != INSTANCE_FORMAT {
@@ -194,18 +211,7 @@ impl Instance {
         Error::from_problems(problems)?;
 
         let pool = (0..file.requests.len() as u32).map(RequestId).filter(|r| holder[r.index()].is_none()).collect();
-        let inst = Instance { file, oracle, direct, holder, onboard, pool };
-        // The existing plans, through the one schedule checker.
-        let mut problems = Vec::new();
-        for v in &inst.file.vehicles {
-            if let Err(violations) = schedule::check_plan(&inst, v.id, &v.plan, schedule::Holding::Own) {
-                for violation in violations {
-                    problems.push(Error::invalid(format!("vehicles[{}].plan", v.id.0), violation.to_string()));
-                }
-            }
-        }
-        Error::from_problems(problems)?;
-        Ok(inst)
+        Ok(Instance { file, oracle, direct, holder, onboard, pool })
     }
 
     /// The file form (for writing back).

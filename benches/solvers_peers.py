@@ -5,13 +5,22 @@ Instances (generated with fixed seeds, or taken from shared data):
   dense1000   random dense 1000x1000 assignment, costs uniform in [0, 1000), seed 1 (OR-Library dense format)
   assignp5000 OR-Library sparse assignment instance from ../shared/data/orlib-assign/
   graph10k    random simple graph, 10,000 vertices, 50,000 edges, weights uniform in [1, 1000], seed 42
+  graph10k-w3 the same edges with weights uniform in {1, 2, 3} (heavily tied)
+  graph10k-w1 the same edges with every weight 1 (maximum cardinality matching)
 
 Peers: scipy.optimize.linear_sum_assignment (dense), scipy.sparse.csgraph.min_weight_full_bipartite_matching
-(sparse), networkx.max_weight_matching and, when liblemon-dev and g++ are present, LEMON's MaxWeightedMatching.
+(sparse), networkx.max_weight_matching and, when liblemon-dev and g++ are present, LEMON's MaxWeightedMatching
+(networkx on graph10k only: it takes minutes per graph).
 Every program times the solve alone (no parsing); the script prints medians and ratios ridematch / peer.
 
 Usage (from the repository root):
   python3 benches/solvers_peers.py [--repeats 5] [--networkx-repeats 1] [--skip-networkx] [--workdir DIR]
+                                   [--binary PATH] [--baseline PATH] [--orlib-dir DIR]
+--baseline times a second solve_file build (say, from an older commit) on the matching cases too, in the same
+run, printed as "ridematch@baseline" rows against the same peer timings.
+--orlib-dir is the folder holding assignp5000.txt (default ../shared/data/orlib-assign next to the repository).
+--binary times an already built solve_file example (for example one built from an older commit) instead of
+building the current one.
 Needs: cargo, python3 with scipy and networkx (pip install scipy networkx).
 """
 import argparse
@@ -68,7 +77,7 @@ def write_dense(path, n, seed):
             f.write(" ".join(map(str, r)) + "\n")
 
 
-def write_graph(path, n, m, seed):
+def write_graph(path, n, m, seed, wmax=1000):
     rng = random.Random(seed)
     edges = set()
     while len(edges) < m:
@@ -78,7 +87,7 @@ def write_graph(path, n, m, seed):
     with open(path, "w") as f:
         f.write(f"{n} {m}\n")
         for u, v in sorted(edges):
-            f.write(f"{u} {v} {rng.randint(1, 1000)}\n")
+            f.write(f"{u} {v} {rng.randint(1, wmax)}\n")
 
 
 def read_ints(path):
@@ -134,6 +143,9 @@ def main():
     ap.add_argument("--networkx-repeats", type=int, default=1)
     ap.add_argument("--skip-networkx", action="store_true")
     ap.add_argument("--workdir", default=None)
+    ap.add_argument("--orlib-dir", default=SHARED)
+    ap.add_argument("--baseline", default=None, help="a second solve_file binary timed on the matching cases")
+    ap.add_argument("--binary", default=None, help="solve_file binary to time instead of building one")
     args = ap.parse_args()
     workdir = args.workdir or tempfile.mkdtemp(prefix="solvers_peers_")
     os.makedirs(workdir, exist_ok=True)
@@ -144,12 +156,15 @@ def main():
     from scipy.optimize import linear_sum_assignment
     from scipy.sparse.csgraph import min_weight_full_bipartite_matching
 
-    binary = build_ridematch()
+    binary = args.binary or build_ridematch()
     dense = os.path.join(workdir, "dense1000.txt")
-    graph = os.path.join(workdir, "graph10k.txt")
     write_dense(dense, 1000, seed=1)
-    write_graph(graph, 10_000, 50_000, seed=42)
-    sparse = os.path.join(SHARED, "assignp5000.txt")
+    graphs = []
+    for name, wmax in [("graph10k", 1000), ("graph10k-w3", 3), ("graph10k-w1", 1)]:
+        path = os.path.join(workdir, name + ".txt")
+        write_graph(path, 10_000, 50_000, seed=42, wmax=wmax)
+        graphs.append((name, path))
+    sparse = os.path.join(args.orlib_dir, "assignp5000.txt")
     if not os.path.exists(sparse):
         sys.exit(f"missing {sparse}")
     rows = []
@@ -190,28 +205,34 @@ def main():
                  rm[0]["cost"] == cost, "<= 1.0"))
 
     # General matching.
-    rm = run_json([binary, "match", graph], args.repeats)
     lemon = build_lemon(workdir)
-    if lemon:
-        lm = run_json([lemon, graph], args.repeats)
-        rows.append(("graph10k matching", "LEMON MaxWeightedMatching", median_seconds(rm), median_seconds(lm),
-                     rm[0]["weight"] == lm[0]["weight"], "<= 3.0"))
-    if not args.skip_networkx:
-        import networkx as nx
+    for name, graph in graphs:
+        print(f"timing {name}", file=sys.stderr, flush=True)
+        rm = run_json([binary, "match", graph], args.repeats)
+        if lemon:
+            lm = run_json([lemon, graph], args.repeats)
+            rows.append((f"{name} matching", "LEMON MaxWeightedMatching", median_seconds(rm), median_seconds(lm),
+                         rm[0]["weight"] == lm[0]["weight"], "<= 3.0"))
+            if args.baseline:
+                bm = run_json([args.baseline, "match", graph], args.repeats)
+                rows.append((f"{name} matching", "LEMON (ridematch@baseline)", median_seconds(bm),
+                             median_seconds(lm), bm[0]["weight"] == lm[0]["weight"], "<= 3.0"))
+        if name == "graph10k" and not args.skip_networkx:
+            import networkx as nx
 
-        vals = read_ints(graph)
-        g = nx.Graph()
-        g.add_nodes_from(range(vals[0]))
-        e = vals[2:]
-        g.add_weighted_edges_from((e[i], e[i + 1], e[i + 2]) for i in range(0, len(e), 3))
+            vals = read_ints(graph)
+            g = nx.Graph()
+            g.add_nodes_from(range(vals[0]))
+            e = vals[2:]
+            g.add_weighted_edges_from((e[i], e[i + 1], e[i + 2]) for i in range(0, len(e), 3))
 
-        def nxm():
-            mt = nx.max_weight_matching(g)
-            return sum(g[u][v]["weight"] for u, v in mt)
+            def nxm():
+                mt = nx.max_weight_matching(g)
+                return sum(g[u][v]["weight"] for u, v in mt)
 
-        t, weight = time_py(nxm, args.networkx_repeats)
-        rows.append(("graph10k matching", "networkx max_weight_matching", median_seconds(rm), t,
-                     rm[0]["weight"] == weight, "<= 0.02"))
+            t, weight = time_py(nxm, args.networkx_repeats)
+            rows.append((f"{name} matching", "networkx max_weight_matching", median_seconds(rm), t,
+                         rm[0]["weight"] == weight, "<= 0.02"))
 
     print(f"\nscipy {scipy.__version__}, numpy {np.__version__}; repeats {args.repeats}; files in {workdir}")
     print(f"{'instance':<24} {'peer':<42} {'ridematch s':>12} {'peer s':>10} {'ratio':>8} {'target':>8} same optimum")

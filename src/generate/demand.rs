@@ -172,6 +172,11 @@ fn cumulate<T>(items: impl Iterator<Item = (T, f64)>) -> (Vec<T>, Vec<f64>) {
         .unzip()
 }
 
+/// Index of the cumulative weight a uniform draw falls under. Not `rand::distributions::WeightedIndex`: it
+/// draws its variate through `Uniform<f64>` (52 random bits) where this takes `gen::<f64>()` (53 bits), so
+/// the two disagree whenever a cumulative weight lies between their variates, and generated instances must
+/// stay the same for a seed. (On 60 million draws from ChaCha8 over 70,000 weights they never disagreed,
+/// but the variates differ in about half of the draws.)
 fn draw(cumulative: &[f64], rng: &mut impl Rng) -> usize {
     let total = *cumulative.last().expect("non-empty sampler");
     let u = rng.gen::<f64>() * total;

@@ -3,6 +3,7 @@
 //! problems, AM configured as §3.5 against the exact optimum, and the §1.10 invariants on generated
 //! batches.
 
+mod common;
 #[path = "common/line.rs"]
 mod line;
 #[path = "common/nets.rs"]
@@ -17,11 +18,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ridematch::generate::{generate_batch, BatchConfig};
 use ridematch::matching::alonso_mora::{
-    greedy, solve_trips, solve_trips_with, trip_graph, trip_problem, AlonsoMora, AlonsoMoraConfig, Fixing, Selection,
-    TripEdge, TripProblem, MAX_C_KO,
+    greedy, solve_trips, solve_trips_with, trip_graph, trip_problem, AlonsoMora, AlonsoMoraConfig, AlonsoMoraDetails,
+    Fixing, IlpLimits, Selection, TripEdge, TripProblem, MAX_C_KO,
 };
 use ridematch::matching::exact::{Exact, ExactConfig};
-use ridematch::matching::{solve, Matcher};
+use ridematch::matching::{solve, Matcher, Settings};
 use ridematch::model::{Instance, RequestId, Seconds, Solution, Stop, VehicleId};
 use ridematch::network::downtown;
 use ridematch::routing::{best_route, check_plan, Holding, PlanView, RouteCost};
@@ -156,10 +157,10 @@ fn example_e_greedy_below_ilp() {
     ];
     let p = TripProblem { vehicles: 2, must: vec![false; 3], edges, k_max: 2, c_ko: Some(100) };
     assert_eq!(greedy(&p), (vec![3], false));
-    let sel = solve_trips(&p, None).unwrap();
-    assert_eq!((sel.chosen.clone(), sel.objective, sel.start_objective), (vec![4, 5], 9, 102));
-    assert!(sel.proven_optimal);
-    assert_eq!(sel.ilp_optimal, 1, "a part with two vehicles goes through the ILP");
+    let sel = solve_trips(&p).unwrap();
+    assert_eq!((sel.chosen.clone(), sel.details.objective, sel.details.greedy.objective), (vec![4, 5], 9, 102));
+    assert!(sel.details.proven_optimal);
+    assert_eq!(sel.details.parts_proven, 1, "a part with two vehicles goes through the ILP");
 }
 
 /// Example F: a must-serve request wins over a cheaper free one.
@@ -173,10 +174,10 @@ fn example_f_must_serve() {
         k_max: 1,
         c_ko: Some(100),
     };
-    assert_eq!(solve_trips(&free, None).unwrap().objective, 101);
+    assert_eq!(solve_trips(&free).unwrap().details.objective, 101);
     let must = TripProblem { must: vec![false, true], ..free.clone() };
-    let sel = solve_trips(&must, None).unwrap();
-    assert_eq!((sel.chosen, sel.objective), (vec![1], 103));
+    let sel = solve_trips(&must).unwrap();
+    assert_eq!((sel.chosen, sel.details.objective), (vec![1], 103));
     // The greedy alone would take the cheaper edge: the status-quo repair keeps r3 served.
     assert_eq!(greedy(&must), (vec![1], true));
 }
@@ -338,15 +339,15 @@ proptest! {
     #[test]
     fn trip_ilp_is_optimal(seed in any::<u64>(), fixing in prop_oneof![Just(Fixing::Off), Just(Fixing::On)]) {
         let p = random_problem(seed);
-        let sel = solve_trips_with(&p, None, fixing).unwrap();
-        prop_assert!(sel.proven_optimal);
-        prop_assert!(sel.objective <= sel.start_objective);
+        let sel = solve_trips_with(&p, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
+        prop_assert!(sel.details.proven_optimal);
+        prop_assert!(sel.details.objective <= sel.details.greedy.objective);
         let best = brute_force_selection(&p);
         match p.c_ko {
-            None => prop_assert_eq!((sel.served, sel.cost), best),
+            None => prop_assert_eq!((sel.details.served, sel.details.cost), best),
             Some(k) => {
                 let value = |(s, c): (usize, i64)| c + k * (p.must.len() - s) as i64;
-                prop_assert_eq!(value((sel.served, sel.cost)), value(best));
+                prop_assert_eq!(value((sel.details.served, sel.details.cost)), value(best));
             }
         }
     }
@@ -420,9 +421,9 @@ proptest! {
     #[test]
     fn fixing_keeps_the_optimum(seed in any::<u64>(), vehicles in 8usize..20, requests in 10usize..30, capacity in 2u32..5) {
         let (off, on) = fixing_off_and_on(seed, vehicles, requests, capacity);
-        prop_assert!(off.proven_optimal && on.proven_optimal);
-        prop_assert_eq!((on.objective, on.served, on.cost), (off.objective, off.served, off.cost));
-        prop_assert_eq!(on.fixing.lp_failed, 0);
+        prop_assert!(off.details.proven_optimal && on.details.proven_optimal);
+        prop_assert_eq!((on.details.objective, on.details.served, on.details.cost), (off.details.objective, off.details.served, off.details.cost));
+        prop_assert_eq!(on.details.reduced_cost_fixing.lp_failed, 0);
     }
 }
 
@@ -433,7 +434,8 @@ fn fixing_off_and_on(seed: u64, vehicles: usize, requests: usize, capacity: u32)
     let inst = generate_batch(&net.spec, &net.oracle, &net.gravity, &cfg).unwrap();
     let am = AlonsoMoraConfig { rtv_time_budget_s: None, ..AlonsoMoraConfig::default() };
     let p = trip_problem(&inst, &am, &trip_graph(&inst, &am).unwrap());
-    (solve_trips_with(&p, None, Fixing::Off).unwrap(), solve_trips_with(&p, None, Fixing::On).unwrap())
+    let with = |fixing| solve_trips_with(&p, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
+    (with(Fixing::Off), with(Fixing::On))
 }
 
 /// Fixing does prune: on 10 fixed batches (the property above cannot ask it of every batch, since an
@@ -443,8 +445,225 @@ fn fixing_prunes() {
     let (mut kept, mut edges) = (0, 0);
     for seed in 1..=10 {
         let (_, on) = fixing_off_and_on(seed, 8 + seed as usize, 10 + 2 * seed as usize, 2 + (seed % 3) as u32);
-        kept += on.fixing.kept;
-        edges += on.fixing.edges;
+        kept += on.details.reduced_cost_fixing.kept;
+        edges += on.details.reduced_cost_fixing.columns;
     }
     assert!(edges > 0 && 3 * kept < edges, "kept {kept} of {edges} edges");
+}
+
+/// An edge of an abstract trip problem.
+fn plain(vehicle: usize, requests: &[usize], cost: i64) -> TripEdge {
+    TripEdge { vehicle, requests: requests.to_vec(), cost, status_quo: false, forced: false }
+}
+
+/// `c_ko = auto` with negative trip costs (a zone shortcut can make a trip cheaper than the onboard
+/// route): serving the third request costs 60 more than the cheapest pair, so the old penalty
+/// `1 + Σ_v max(0, max_T c_vT) = 11` would ignore it; the lexicographic solve serves all three, with
+/// one vehicle (enumeration) and with two (ILP, fixing off and on).
+#[test]
+fn lexicographic_with_negative_costs_serves_the_most() {
+    let two = TripProblem {
+        vehicles: 2,
+        must: vec![false; 3],
+        edges: vec![plain(0, &[0], -50), plain(0, &[0, 1], 10), plain(1, &[1], 0), plain(1, &[2], 0)],
+        k_max: 2,
+        c_ko: None,
+    };
+    let one = TripProblem {
+        vehicles: 1,
+        must: vec![false; 2],
+        edges: vec![plain(0, &[0], -50), plain(0, &[0, 1], 10)],
+        k_max: 2,
+        c_ko: None,
+    };
+    for fixing in [Fixing::Off, Fixing::On] {
+        let sel = solve_trips_with(&two, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
+        assert_eq!((sel.details.served, sel.details.cost), (3, 10), "{fixing:?}");
+        assert!(sel.details.proven_optimal && sel.details.lexicographic);
+    }
+    let sel = solve_trips(&one).unwrap();
+    assert_eq!((sel.details.served, sel.details.cost), (2, 10));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(600))]
+
+    /// The lexicographic ILP against brute force when costs may be negative.
+    #[test]
+    fn lexicographic_ilp_with_negative_costs(seed in any::<u64>(), shift in 0i64..40, fixing in prop_oneof![Just(Fixing::Off), Just(Fixing::On)]) {
+        let mut p = random_problem(seed);
+        p.c_ko = None;
+        p.edges.iter_mut().for_each(|e| e.cost -= shift);
+        let sel = solve_trips_with(&p, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
+        prop_assert!(sel.details.proven_optimal);
+        prop_assert_eq!((sel.details.served, sel.details.cost), brute_force_selection(&p));
+    }
+}
+
+/// A fleet whose old automatic penalty `1 + Σ_v max_T c_vT` is about 10^9 (120 vehicles, trip costs
+/// about 10^7 that differ by a few seconds, one part): with size-1 trips the ILP is the assignment problem, whose lexicographic
+/// optimum (most served, then least cost) the `solvers` assignment gives independently.
+#[test]
+fn lexicographic_at_fleet_scale_equals_the_assignment() {
+    use ridematch_solvers::assignment::{solve_sparse, SparseCosts};
+    for seed in 0..3 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (nv, nr) = (120, 150);
+        let mut triples = Vec::new();
+        for veh in 0..nv {
+            let mut rs: Vec<usize> = (0..6).map(|_| rng.gen_range(0..nr)).collect();
+            rs.sort_unstable();
+            rs.dedup();
+            for q in rs {
+                // Costs near 10^7 that differ by a few seconds: the optimum is decided by small differences.
+                triples.push((veh, q, 10_000_000 + rng.gen_range(0..20i64)));
+            }
+        }
+        let edges: Vec<TripEdge> = triples.iter().map(|&(veh, q, c)| plain(veh, &[q], c)).collect();
+        let old_c_ko: i64 =
+            1 + (0..nv).map(|veh| triples.iter().filter(|t| t.0 == veh).map(|t| t.2).max().unwrap_or(0)).sum::<i64>();
+        assert!(old_c_ko > 100_000_000, "old c_ko {old_c_ko}");
+        let p = TripProblem { vehicles: nv, must: vec![false; nr], edges, k_max: 1, c_ko: None };
+        let want = solve_sparse(&SparseCosts::from_triples(nv, nr, &triples).unwrap());
+        for fixing in [Fixing::Off, Fixing::On] {
+            let sel = solve_trips_with(&p, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
+            assert!(sel.details.proven_optimal, "seed {seed} {fixing:?}");
+            assert_eq!(
+                (sel.details.served, sel.details.cost),
+                (want.cardinality, want.total_cost),
+                "seed {seed} {fixing:?}"
+            );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1500))]
+
+    /// Penalty magnitudes of a large fleet: each vehicle also has an expensive trip (3·10^8, as if
+    /// Σ_v max_T c_vT summed over a thousand vehicles), so the old automatic `c_ko` is about 10^9,
+    /// where microlp's tolerances no longer separate one second of cost. The lexicographic solve
+    /// keeps every coefficient at the costs' own size and agrees with brute force.
+    #[test]
+    fn lexicographic_ilp_with_huge_costs(seed in any::<u64>(), huge in 100_000_000i64..500_000_000, fixing in prop_oneof![Just(Fixing::Off), Just(Fixing::On)]) {
+        let mut p = random_problem(seed);
+        p.c_ko = None;
+        let all: Vec<usize> = (0..p.must.len()).collect();
+        for veh in 0..p.vehicles {
+            p.edges.push(plain(veh, &all, huge));
+        }
+        let sel = solve_trips_with(&p, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
+        prop_assert!(sel.details.proven_optimal);
+        prop_assert_eq!((sel.details.served, sel.details.cost), brute_force_selection(&p));
+    }
+}
+
+/// The typed details of a solution, read back.
+fn am_details(sol: &Solution) -> AlonsoMoraDetails {
+    serde_json::from_value(sol.details["alonso_mora"].clone()).expect("details deserialize")
+}
+
+fn settings(items: &[&str]) -> AlonsoMoraConfig {
+    AlonsoMoraConfig::from_settings(&Settings::parse(items).unwrap()).unwrap()
+}
+
+/// A downtown batch of `vehicles` × `requests`, capacity 4, half en route.
+fn downtown_batch(seed: u64, vehicles: usize, requests: usize) -> Instance {
+    let net = downtown_net();
+    let cfg = BatchConfig { vehicles, requests, capacity: 4, enroute: 0.5, seed, ..BatchConfig::default() };
+    generate_batch(&net.spec, &net.oracle, &net.gravity, &cfg).unwrap()
+}
+
+/// On a network without the triangle inequality (a zone shortcut) the details say that the RR filter
+/// and the sub-trip rule may have dropped trips (`triangle_inequality` and `rtv_complete` false); on
+/// downtown, with no cut, that RTV is complete. The config is written as typed settings.
+#[test]
+fn details_say_when_rtv_is_heuristic() {
+    let spec = common::CaseSpec { onboard: 1, assigned: 1, new: 3, tour: 1, slack: 120 };
+    for seed in 0..5 {
+        let inst = common::build_case(seed, &spec, &common::zone_oracle()).inst;
+        let sol = solve(&AlonsoMora::new(lossless()), &inst).unwrap();
+        assert!(sol.verified);
+        let d = am_details(&sol);
+        assert!(!d.triangle_inequality && !d.rtv_complete, "zone seed {seed}");
+        assert_eq!(d.config, lossless());
+    }
+    let inst = downtown_batch(3, 6, 8);
+    let d = am_details(&solve(&AlonsoMora::new(lossless()), &inst).unwrap());
+    assert!(d.triangle_inequality && d.rtv_complete && d.budget_cuts.is_empty() && !d.wall_clock_cut);
+    assert_eq!(d.ilp.backend, ridematch_solvers::lp::ilp_backend());
+}
+
+/// `preset=deterministic` has no wall-clock limit: two runs give the same details (timings aside) and
+/// plans, and nothing is marked as cut by a wall clock.
+#[test]
+fn deterministic_preset_is_reproducible() {
+    let cfg = settings(&["preset=deterministic"]);
+    assert_eq!((cfg.rtv_time_budget_s, cfg.ilp_time_limit_s), (None, None));
+    assert!(cfg.max_trips_per_vehicle.is_some() && cfg.ilp_max_columns.is_some());
+    let inst = downtown_batch(5, 25, 40);
+    let run = || {
+        let sol = solve(&AlonsoMora::new(cfg), &inst).unwrap();
+        let mut d = sol.details["alonso_mora"].clone();
+        d.as_object_mut().unwrap().remove("timing_s");
+        (sol.vehicles.clone(), d, am_details(&sol).wall_clock_cut)
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a.0, b.0);
+    assert_eq!(a.1, b.1);
+    assert!(!a.2);
+}
+
+/// The deterministic ILP limits cut visibly: with at most 1 trip sent to the backend and 1 node of
+/// branch and bound, every part of two or more vehicles is cut (`column-cap` or `node-limit`, with
+/// its part and size), the result is not claimed optimal, stays valid and is no worse than the greedy.
+#[test]
+fn ilp_work_limits_are_recorded() {
+    let inst = downtown_batch(2, 12, 20);
+    for fixing in ["off", "on"] {
+        let cfg = settings(&[
+            "ilp_max_columns=1",
+            "ilp_node_limit=1",
+            "rtv_time_budget_s=unlimited",
+            &format!("ilp_fixing={fixing}"),
+        ]);
+        let sol = solve(&AlonsoMora::new(cfg), &inst).unwrap();
+        assert!(sol.verified);
+        let d = am_details(&sol);
+        let multi = d.ilp.parts - d.ilp.parts_by_enumeration;
+        assert!(multi > 0, "the batch has a part with two vehicles");
+        assert!(!d.ilp.proven_optimal && !d.ilp.cuts.is_empty() && !d.wall_clock_cut, "{fixing}");
+        for c in &d.ilp.cuts {
+            assert!(c.columns > 1 && c.part < d.ilp.parts, "{c:?}");
+            let reason = serde_json::to_value(c.reason).unwrap();
+            assert!(reason == json!("column-cap") || reason == json!("node-limit"), "{reason}");
+        }
+        assert!(d.ilp.objective <= d.ilp.greedy.objective);
+        let full = am_details(&solve(&AlonsoMora::new(settings(&["rtv_time_budget_s=unlimited"])), &inst).unwrap());
+        assert!(full.ilp.proven_optimal && full.ilp.cuts.is_empty() && full.ilp.objective <= d.ilp.objective);
+    }
+}
+
+/// `preset=exact` takes the limits set with it: an RTV budget and an ILP time limit bound the run; a
+/// budget that cuts is recorded as a wall-clock cut and the answer stays valid.
+#[test]
+fn exact_preset_honours_user_limits() {
+    let cfg =
+        settings(&["preset=exact", "ilp_time_limit_s=30", "rtv_time_budget_s=0.0001", "max_trips_per_vehicle=50"]);
+    assert_eq!(
+        (cfg.ilp_time_limit_s, cfg.rtv_time_budget_s, cfg.max_trips_per_vehicle),
+        (Some(30.0), Some(0.0001), Some(50))
+    );
+    assert_eq!(cfg.cost, RouteCost::Drive);
+    assert!(cfg.rv_max_vehicles_per_request.is_none() && !cfg.trip_size_by_capacity);
+    let inst = downtown_batch(4, 20, 40);
+    let sol = solve(&AlonsoMora::new(cfg), &inst).unwrap();
+    assert!(sol.verified);
+    let d = am_details(&sol);
+    assert!(!d.budget_cuts.is_empty() && !d.rtv_complete);
+    assert!(d.budget_cuts.iter().all(|c| c.vehicle < 20 && c.size >= 1));
+    assert_eq!(
+        d.wall_clock_cut,
+        d.budget_cuts.iter().any(|c| c.reason == ridematch::matching::alonso_mora::CutReason::TimeBudget)
+    );
 }

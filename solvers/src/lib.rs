@@ -6,6 +6,8 @@
 //!   maximum-cardinality matchings;
 //! - [`lp`]: LP/ILP models through good_lp (backend chosen by cargo feature: `microlp` default, `highs`)
 //!   and general LPs through clarabel;
+//! - [`set_packing`]: penalised set packing (groups, items, columns): parts, the lexicographic two-phase
+//!   ILP, the LP relaxation, the Lagrangian bound, reduced-cost fixing and branch and bound;
 //! - [`tu`]: total-unimodularity tools (Lemma-1 structure, brute-force determinants, integrality);
 //! - [`io`]: parsers for OR-Library assignment files and weighted edge lists (the only module doing I/O).
 //!
@@ -17,6 +19,7 @@ pub mod error;
 pub mod io;
 pub mod lp;
 pub mod matching;
+pub mod set_packing;
 pub mod tu;
 
 pub use error::{Result, SolverError};

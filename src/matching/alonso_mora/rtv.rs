@@ -5,51 +5,16 @@
 //! assigned requests.
 
 use super::travel::Travel;
-use super::{Cut, Trip};
+use super::types::{Cut, CutReason, Trip};
 use crate::model::{RequestId, Stop, VehicleId};
-use std::collections::{BTreeSet, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+use rustc_hash::FxHashMap;
+use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
-/// One level of a vehicle's trips: trip (sorted requests) → index into its trips.
-type Level = HashMap<Vec<RequestId>, usize, BuildHasherDefault<TripHasher>>;
-
-/// A multiplicative hasher for trip keys, short lists of ids built here (std's SipHash, which resists
-/// adversarial keys, cost more than the lookups it served).
-#[derive(Default)]
-pub(super) struct TripHasher(u64);
-
-impl TripHasher {
-    fn add(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-}
-
-impl Hasher for TripHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.add(u64::from_le_bytes(word));
-        }
-    }
-
-    fn write_u32(&mut self, x: u32) {
-        self.add(u64::from(x));
-    }
-
-    fn write_u64(&mut self, x: u64) {
-        self.add(x);
-    }
-
-    fn write_usize(&mut self, x: usize) {
-        self.add(x as u64);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
+/// One level of a vehicle's trips: trip (sorted requests) → index into its trips. `rustc-hash`: the
+/// keys are short lists of ids built here, where std's SipHash (which resists adversarial keys) cost
+/// more than the lookups it served.
+type Level = FxHashMap<Vec<RequestId>, usize>;
 
 /// The caps of one vehicle's enumeration.
 #[derive(Clone, Copy, Debug)]
@@ -83,7 +48,7 @@ pub(super) fn build_rtv(
         levels.push(Level::default());
         for t in singles {
             if limits.max_trips.is_some_and(|m| trips.len() >= m) {
-                cut = Some(Cut::TripCap(1));
+                cut = Some(Cut { vehicle: v.index(), size: 1, reason: CutReason::TripCap });
                 break;
             }
             levels[0].insert(t.requests.clone(), trips.len());
@@ -121,11 +86,11 @@ pub(super) fn build_rtv(
                     found.push(Trip { vehicle: v, requests, cost, plan, forced: false, status_quo: false });
                 }
                 if limits.budget.is_some_and(|b| start.elapsed() >= b) {
-                    cut = Some(Cut::TimeBudget(size));
+                    cut = Some(Cut { vehicle: v.index(), size, reason: CutReason::TimeBudget });
                     break 'bases;
                 }
                 if limits.max_trips.is_some_and(|m| trips.len() + found.len() >= m) {
-                    cut = Some(Cut::TripCap(size));
+                    cut = Some(Cut { vehicle: v.index(), size, reason: CutReason::TripCap });
                     break 'bases;
                 }
             }

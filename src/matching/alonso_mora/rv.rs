@@ -3,7 +3,7 @@
 //! virtual empty vehicle at one origin can serve both).
 
 use super::travel::Travel;
-use super::Trip;
+use super::types::Trip;
 use crate::model::{Instance, RequestId, Seconds, Stop};
 use crate::routing::StopInfo;
 use rayon::prelude::*;

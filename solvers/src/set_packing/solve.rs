@@ -58,6 +58,8 @@ pub enum CutReason {
     ColumnCap,
     /// The backend returned no proof (no valid selection at least as good as the incumbent).
     BackendUnproven,
+    /// The backend failed to run (a numerical failure, for example): the part keeps its incumbent.
+    BackendFailed,
 }
 
 /// One cut: where and why.
@@ -127,8 +129,8 @@ pub struct Outcome {
 /// item): the result is never worse than the start, and is proven optimal when no limit cut.
 ///
 /// # Errors
-/// A malformed problem, a start that is not a selection covering every must item, or a failure of the
-/// backend (a limit is not an error: it is a [`Cut`]).
+/// A malformed problem, or a start that is not a selection covering every must item. Limits and
+/// backend failures are not errors: they are [`Cut`]s, and the part keeps its best selection.
 pub fn solve(p: &SetPacking, objective: Objective, start: &[usize], limits: &Limits) -> Result<Outcome> {
     p.validate()?;
     if let Objective::Penalty(c) = objective {
@@ -255,7 +257,10 @@ impl Run<'_> {
             self.cut(index, component, n, CutReason::TimeLimit);
             return Ok(incumbent);
         }
-        let res = backend_ilp(self.p, part, self.backend_objective(pen), self.remaining())?;
+        let Ok(res) = backend_ilp(self.p, part, self.backend_objective(pen), self.remaining()) else {
+            self.cut(index, component, n, CutReason::BackendFailed);
+            return Ok(incumbent);
+        };
         let found = res.chosen.map(|x| Incumbent { value: value(self.p, part, &x, pen), chosen: x });
         let found = found.filter(|x| x.value <= incumbent.value);
         match (found, res.status) {
@@ -309,7 +314,10 @@ impl Run<'_> {
         }
         let columns = Part { groups: part.groups.clone(), items: part.items.clone(), columns: bound.columns.clone() };
         if !self.over_cap(columns.columns.len()) && !self.expired() {
-            if let Some(x) = backend_ilp(p, &columns, self.backend_objective(pen), self.remaining())?.chosen {
+            // A heuristic step: a backend failure here only loses its candidate.
+            if let Ok(Some(x)) =
+                backend_ilp(p, &columns, self.backend_objective(pen), self.remaining()).map(|r| r.chosen)
+            {
                 improve(x, &mut incumbent);
             }
         }

@@ -21,7 +21,7 @@ pub const MAX_NODES: u64 = 1_000_000_000;
 /// The trip cap of `preset=deterministic`.
 pub const DETERMINISTIC_MAX_TRIPS: usize = 2000;
 /// The backend column cap of `preset=deterministic`.
-pub const DETERMINISTIC_MAX_COLUMNS: usize = 3000;
+pub const DETERMINISTIC_MAX_COLUMNS: usize = 300;
 
 /// Alonso-Mora's settings (`ridematch solve --algo alonso-mora --set key=value`; BASELINES.md §1.7).
 /// `null` in the details means `unlimited` for a limit and `auto` for `c_ko`.

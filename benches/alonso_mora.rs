@@ -20,7 +20,7 @@ fn report(name: &str, am: &AlonsoMora, inst: &Instance) {
     let d = &out.details["alonso_mora"];
     eprintln!(
         "{name} [{}]: requests {} (must {}), trips {} {}, budget cuts {}, rv {:.3} s, rtv {:.3} s, ilp {:.3} s \
-         (proven {}), served {}",
+         (proven {}, ilp cuts {}), served {}",
         d["ilp"]["backend"],
         d["requests"],
         d["must_serve"],
@@ -31,6 +31,7 @@ fn report(name: &str, am: &AlonsoMora, inst: &Instance) {
         d["timing_s"]["rtv"].as_f64().unwrap_or(0.0),
         d["timing_s"]["ilp"].as_f64().unwrap_or(0.0),
         d["ilp"]["proven_optimal"],
+        d["ilp"]["cuts"].as_array().map_or(0, Vec::len),
         d["ilp"]["served"],
     );
 }

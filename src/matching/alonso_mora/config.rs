@@ -23,7 +23,7 @@ pub const DETERMINISTIC_MAX_TRIPS: usize = 2000;
 /// The backend column cap of `preset=deterministic`.
 pub const DETERMINISTIC_MAX_COLUMNS: usize = 300;
 
-/// Alonso-Mora's settings (`ridematch solve --algo alonso-mora --set key=value`; BASELINES.md §1.7).
+/// Alonso-Mora's settings (`ridematch solve --algo alonso-mora --set key=value`).
 /// `null` in the details means `unlimited` for a limit and `auto` for `c_ko`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AlonsoMoraConfig {
@@ -84,7 +84,7 @@ impl Default for AlonsoMoraConfig {
 }
 
 impl AlonsoMoraConfig {
-    /// The configuration under which AM's ILP is the exact optimum (BASELINES.md §3.5): incremental
+    /// The configuration under which AM's ILP is the exact optimum: incremental
     /// drive time, no caps, budgets or time limits, `K_max` unlimited, the lexicographic objective.
     pub fn exact_equivalent() -> Self {
         AlonsoMoraConfig {

@@ -1,4 +1,4 @@
-//! Step 3 (BASELINES.md §1.5), the assignment ILP: at most one trip per vehicle, each request served
+//! Step 3, the assignment ILP: at most one trip per vehicle, each request served
 //! once or ignored at a penalty `c_ko`, must-serve requests never ignored. A penalised set packing
 //! (vehicles are groups, requests items, trips columns), solved by `ridematch_solvers::set_packing`:
 //! part by part, by enumeration, reduced-cost fixing with branch and bound, or the backend ILP.

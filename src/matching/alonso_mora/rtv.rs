@@ -1,6 +1,7 @@
 //! Step 2 (BASELINES.md §1.4), one vehicle's part of the RTV graph: its feasible trips of size 1, 2, …
 //! up to `K_max`, a trip of size `k` tried only when every sub-trip of size `k − 1` is feasible (the
-//! sub-trip rule, lossless with the triangle inequality), each `k`-set generated once from the sub-trip
+//! sub-trip rule, lossless with the triangle inequality; without it, as on zone networks, heuristic,
+//! which the details say), each `k`-set generated once from the sub-trip
 //! that drops its largest request (canonical generation), plus the status-quo edge of a vehicle with
 //! assigned requests.
 

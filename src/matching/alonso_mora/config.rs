@@ -20,8 +20,12 @@ pub const MAX_NODES: u64 = 1_000_000_000;
 
 /// The trip cap of `preset=deterministic`.
 pub const DETERMINISTIC_MAX_TRIPS: usize = 2000;
-/// The backend column cap of `preset=deterministic`.
+/// The backend column cap of `preset=deterministic` (at 1000 the ILP over the LP's columns took
+/// microlp 48 s on a 30 × 90 batch; at 300 the batch's ILP takes about 2 s at 5000 nodes).
 pub const DETERMINISTIC_MAX_COLUMNS: usize = 300;
+/// The branch-and-bound node limit of `preset=deterministic` (on 30 × 90 and 40 × 120 batches 8–17 s
+/// per batch, and more served than at 5000 nodes: 85 against 81, 108 against 101).
+pub const DETERMINISTIC_NODE_LIMIT: u64 = 50_000;
 
 /// Alonso-Mora's settings (`ridematch solve --algo alonso-mora --set key=value`).
 /// `null` in the details means `unlimited` for a limit and `auto` for `c_ko`.
@@ -105,14 +109,15 @@ impl AlonsoMoraConfig {
     }
 
     /// The published settings with every wall-clock limit off and deterministic caps instead: at most
-    /// [`DETERMINISTIC_MAX_TRIPS`] trips per vehicle and [`DETERMINISTIC_MAX_COLUMNS`] trips per ILP
-    /// sent to the backend. Same input, same output.
+    /// [`DETERMINISTIC_MAX_TRIPS`] trips per vehicle, [`DETERMINISTIC_MAX_COLUMNS`] trips per ILP sent
+    /// to the backend, [`DETERMINISTIC_NODE_LIMIT`] nodes. Same input, same output.
     pub fn deterministic() -> Self {
         AlonsoMoraConfig {
             rtv_time_budget_s: None,
             ilp_time_limit_s: None,
             max_trips_per_vehicle: Some(DETERMINISTIC_MAX_TRIPS),
             ilp_max_columns: Some(DETERMINISTIC_MAX_COLUMNS),
+            ilp_node_limit: DETERMINISTIC_NODE_LIMIT,
             ..Self::default()
         }
     }

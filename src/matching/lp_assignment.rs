@@ -41,7 +41,7 @@ pub(crate) struct LexicographicLp {
 /// # Errors
 /// When clarabel cannot run on the model.
 pub(crate) fn lexicographic_lp(costs: &SparseCosts, tie_break: bool) -> Result<LexicographicLp, Error> {
-    let lp_err = |e: ridematch_solvers::SolverError| Error::invalid("step1 = lp", e.to_string());
+    let lp_err = |e: ridematch_solvers::SolverError| Error::solver("step1 = lp", e);
     let phase1_model = assignment_model(costs, None, true);
     let phase1 = solve_lp_clarabel_with(&phase1_model.model, None, Some(LP_TOLERANCE)).map_err(lp_err)?;
     let cardinality = (-phase1.objective).round().max(0.0) as usize;
@@ -70,12 +70,14 @@ pub(crate) fn lexicographic_lp(costs: &SparseCosts, tie_break: bool) -> Result<L
 /// a plain ramp `i·ε` would tie `{1, 4}` with `{2, 3}`), so the optimum is unique and, the face
 /// `Σ x = k` of a totally unimodular polytope being integral, a vertex. Costs are shifted by the least
 /// cost first (harmless at fixed cardinality), so the perturbation stands out against the solver's
-/// relative tolerance.
+/// relative tolerance. clarabel failing to run on the model is `None` too, never an error.
 ///
 /// # Errors
-/// When clarabel cannot run on the model.
+/// None today; the `Result` is kept for backends that can fail on their input.
 pub fn solve(costs: &SparseCosts) -> Result<Option<Vec<(usize, usize)>>, Error> {
-    let lp = lexicographic_lp(costs, true)?;
+    // clarabel failing to run is a status like an LP that is not optimal: Step 1 falls back to the exact
+    // solver and counts it.
+    let Ok(lp) = lexicographic_lp(costs, true) else { return Ok(None) };
     let Some(r2) = lp.phase2.filter(|r| r.status == LpStatus::Optimal) else {
         return Ok(None);
     };

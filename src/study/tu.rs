@@ -196,7 +196,7 @@ pub struct PackingRecord {
 pub enum TripContrast {
     /// LP and ILP compared.
     Compared(PackingRecord),
-    /// Not compared: the reason (too many columns).
+    /// Not compared: the reason (too many columns, or the backend failed or stopped short).
     Skipped(String),
 }
 
@@ -484,7 +484,7 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 fn solver_err(e: ridematch_solvers::SolverError) -> Error {
-    Error::invalid("tu study", e.to_string())
+    Error::solver("tu study", e)
 }
 
 /// Lemma 1, brute-force TU, LP vs exact and integrality on one problem (5).
@@ -703,7 +703,12 @@ fn trip_contrast(inst: &Instance, max_columns: usize) -> Result<TripContrast, Er
         })
         .collect();
     let values: Vec<f64> = columns.iter().map(|c| c.set.len() as f64).collect();
-    Ok(TripContrast::Compared(lexicographic_packing(pool.len(), &packing, &values, true)?))
+    // A backend that fails or stops short is a status of this contrast, not the end of the study.
+    match lexicographic_packing(pool.len(), &packing, &values, true) {
+        Ok(record) => Ok(TripContrast::Compared(record)),
+        Err(e @ Error::Solver { .. }) => Ok(TripContrast::Skipped(format!("solver: {e}"))),
+        Err(e) => Err(e),
+    }
 }
 
 /// The lexicographic set packing (phase 1 `max Σ value·y`, phase 2 `min Σ cost·y` at the ILP's phase-1
@@ -723,13 +728,13 @@ pub fn lexicographic_packing(
         let r = solve_ilp(m, &IlpOptions::default()).map_err(solver_err)?;
         match (r.status, r.objective) {
             (IlpStatus::Optimal, Some(z)) => Ok(z),
-            (s, _) => Err(Error::invalid("tu study", format!("the packing ILP ended {s:?}"))),
+            (s, _) => Err(Error::solver("tu study", format!("the packing ILP ended {s:?}"))),
         }
     };
     let lp = |m: &LinearModel| -> Result<(f64, Vec<f64>), Error> {
         let r = solve_lp_clarabel(m, None).map_err(solver_err)?;
         if r.status != LpStatus::Optimal {
-            return Err(Error::invalid("tu study", format!("the packing LP ended {:?}", r.status)));
+            return Err(Error::solver("tu study", format!("the packing LP ended {:?}", r.status)));
         }
         Ok((r.objective, r.x))
     };

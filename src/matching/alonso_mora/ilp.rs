@@ -60,8 +60,9 @@ pub fn solve_trips_with(p: &TripProblem, limits: &Limits) -> Result<Selection, E
     let (start, must_repair) = greedy(p);
     let packing = set_packing_of(p);
     let objective = p.c_ko.map_or(Objective::Lexicographic, Objective::Penalty);
-    let out = set_packing::solve(&packing, objective, &start, limits)
-        .map_err(|e| Error::invalid("--algo alonso-mora", format!("internal error in the trip ILP: {e}")))?;
+    let out = set_packing::solve(&packing, objective, &start, limits).map_err(|e| {
+        Error::internal("--algo alonso-mora", format!("the trip ILP's problem or start is malformed: {e}"))
+    })?;
     let (start_served, start_cost) = set_packing::totals(&packing, &start);
     Ok(Selection {
         chosen: out.chosen,

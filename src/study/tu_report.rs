@@ -12,6 +12,11 @@ fn pct(n: usize, of: usize) -> String {
     }
 }
 
+/// `{a, b, c}`'s inside, for the report (no `Debug` formatting in output files).
+fn list<T: std::fmt::Display>(xs: &[T]) -> String {
+    xs.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
+}
+
 /// The report. `runtime_s`, when given, is printed in the header (it is not part of the summary, which
 /// stays deterministic).
 pub fn markdown(s: &TuSummary, runtime_s: Option<f64>) -> String {
@@ -19,15 +24,15 @@ pub fn markdown(s: &TuSummary, runtime_s: Option<f64>) -> String {
     let p = &s.parameters;
     let mut out = String::new();
     let w = &mut out;
-    let _ = writeln!(w, "# LP relaxation and total unimodularity (SPEC §5, paper Lemma 1)\n");
+    let _ = writeln!(w, "# LP relaxation and total unimodularity (paper Lemma 1)\n");
     let _ = writeln!(
         w,
-        "{} generated batches on `{}`, seed {}, f ∈ {:?} s; vehicles {}..={} and requests {}..={} \
-         (every {}-th instance small: vehicles {}..={}, requests {}..={}); capacities {:?}; en-route shares {:?}.",
+        "{} generated batches on `{}`, seed {}, f ∈ {{{}}} s; vehicles {}..={} and requests {}..={} \
+         (every {}-th instance small: vehicles {}..={}, requests {}..={}); capacities {{{}}}; en-route shares {{{}}}.",
         s.instances,
         p.network,
         p.seed,
-        p.flexibilities_s,
+        list(&p.flexibilities_s),
         p.vehicles.min,
         p.vehicles.max,
         p.requests.min,
@@ -37,8 +42,8 @@ pub fn markdown(s: &TuSummary, runtime_s: Option<f64>) -> String {
         p.small_vehicles.max,
         p.small_requests.min,
         p.small_requests.max,
-        p.capacities,
-        p.enroute
+        list(&p.capacities),
+        list(&p.enroute)
     );
     let solvers: Vec<String> = s.solvers.iter().map(|(k, v)| format!("{k}: {v}")).collect();
     let _ = writeln!(w, "Solvers: {}.", solvers.join("; "));

@@ -76,9 +76,12 @@ struct GapArgs {
     /// Base seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Time limit of each exact ILP phase, seconds.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 60.0)]
-    exact_time_limit: f64,
+    /// Work limit of the exact solver and the LP bound: columns per instance (1 to 10^7).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 200_000)]
+    max_columns: i64,
+    /// Work limit of the exact solver: exhaustive-search nodes per instance (1 to 10^12).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1_000_000_000)]
+    max_route_nodes: i64,
     /// Penalty per unserved request in the weighted objective, seconds.
     #[arg(long, allow_negative_numbers = true, default_value_t = 1800)]
     penalty: i64,
@@ -235,12 +238,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 }
 
 fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
-    use ridematch::study::gap::{default_families, run, GapConfig};
+    use ridematch::study::gap::{default_families, run_with, GapConfig};
+    use std::io::IsTerminal;
     if a.instances == 0 {
         anyhow::bail!("--instances: must be at least 1");
     }
-    if !(a.exact_time_limit.is_finite() && a.exact_time_limit > 0.0) {
-        anyhow::bail!("--exact-time-limit: must be a positive number of seconds");
+    if !(1..=ridematch::matching::MAX_COLUMNS as i64).contains(&a.max_columns) {
+        anyhow::bail!("--max-columns: must be from 1 to {}", ridematch::matching::MAX_COLUMNS);
+    }
+    let max_nodes = ridematch::matching::exact::MAX_ROUTE_NODES;
+    if !(1..=max_nodes as i64).contains(&a.max_route_nodes) {
+        anyhow::bail!("--max-route-nodes: must be from 1 to {max_nodes}");
     }
     if a.penalty < 0 {
         anyhow::bail!("--penalty: must not be negative");
@@ -248,7 +256,8 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
     let mut cfg = GapConfig {
         instances: a.instances,
         seed: a.seed,
-        exact_time_limit_s: a.exact_time_limit,
+        max_columns: a.max_columns as usize,
+        max_route_nodes: a.max_route_nodes as u64,
         penalty_s: a.penalty,
         ..GapConfig::default()
     };
@@ -256,7 +265,27 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
         let keep = ["size 2x4", "size 3x6", "size 30x90 (LP bound)", "hotspot demand"];
         cfg.families = default_families().into_iter().filter(|f| keep.contains(&f.name.as_str())).collect();
     }
-    let study = run(&cfg)?;
+    // A progress bar on a terminal, nothing otherwise (the study itself only reports to a callback).
+    let bar = if std::io::stderr().is_terminal() {
+        let total = (cfg.families.len() * cfg.instances) as u64;
+        let bar = indicatif::ProgressBar::new(total);
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} instances, {elapsed} {msg}") {
+            bar.set_style(style);
+        }
+        Some(bar)
+    } else {
+        None
+    };
+    let study = run_with(&cfg, &mut |p| {
+        if let Some(b) = &bar {
+            b.set_position(p.done as u64);
+            b.set_message(p.family.to_string());
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let study = study?;
     let (files, note) = ridematch::report::gap::write(&a.out, &study)?;
     if let Some(n) = &note {
         eprintln!("warning: figures not drawn: {n}");

@@ -20,7 +20,7 @@ use ridematch::matching::alonso_mora::{
     greedy, solve_trips, solve_trips_with, trip_graph, trip_problem, AlonsoMora, AlonsoMoraConfig, Fixing, Selection,
     TripEdge, TripProblem, MAX_C_KO,
 };
-use ridematch::matching::exact::{Exact, ExactConfig};
+use ridematch::matching::exact::{Exact, ExactConfig, Objective};
 use ridematch::matching::{solve, Matcher};
 use ridematch::model::{Instance, RequestId, Seconds, Solution, Stop, VehicleId};
 use ridematch::network::downtown;
@@ -260,7 +260,7 @@ proptest! {
     fn exact_configuration_equals_exact(seed in any::<u64>()) {
         let inst = tiny::tiny(seed);
         let am = solve(&AlonsoMora::new(AlonsoMoraConfig::exact_equivalent()), &inst).unwrap();
-        let cfg = ExactConfig { committed_reassignable: true, ..ExactConfig::default() };
+        let cfg = ExactConfig { committed_reassignable: true, objective: Objective::Drive, ..ExactConfig::default() };
         let ex = solve(&Exact { config: cfg }, &inst).unwrap();
         prop_assert!(am.verified && ex.verified);
         prop_assert_eq!(&am.details["alonso_mora"]["ilp"]["proven_optimal"], &json!(true));

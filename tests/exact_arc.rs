@@ -2,7 +2,7 @@
 //! against Formulation A (`--algo exact`, §3.2) and the brute-force oracle of §3.4: the three-way
 //! cross-check of §3.7 on seeded tiny instances of §3.7's generator, and §3.7's hand examples.
 //!
-//! The check can fail: with constraint (10) (MTZ order) removed from `src/matching/exact_arc.rs`, the
+//! The check can fail: with constraint (10) (MTZ order) removed from `src/matching/exact/arc.rs`, the
 //! cross-check stops at its first instance with a subtour (the decoder reports a route that stops, or
 //! the optimum drops below brute force); with the order half of (8) (precedence) removed, it fails
 //! on the first instance where dropping before picking up saves drive time (verified by hand when this
@@ -18,14 +18,28 @@ use common::{build_case, grid_oracle, zone_oracle, CaseSpec};
 use line::Line;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use ridematch::matching::exact::{Exact, ExactConfig, Formulation};
-use ridematch::matching::exact_arc::{solve_arc, ArcObjective, ArcOptions};
+use ridematch::matching::exact::arc::{solve_arc, ArcObjective, ArcOptions};
+use ridematch::matching::exact::{Exact, ExactConfig, Formulation, Objective};
 use ridematch::matching::{by_name, solve, Settings};
 use ridematch::model::{Instance, Seconds, Stop};
 use tiny::{brute_force, example_g, served_drive, tiny};
 
+fn arc_with(objective: Objective) -> Exact {
+    Exact { config: ExactConfig { formulation: Formulation::Arc, objective, ..ExactConfig::default() } }
+}
+
 fn arc() -> Exact {
-    Exact { config: ExactConfig { formulation: Formulation::Arc, ..ExactConfig::default() } }
+    arc_with(Objective::Drive)
+}
+
+/// Formulation A minimising drive time.
+fn set_packing() -> Exact {
+    Exact { config: ExactConfig { objective: Objective::Drive, ..ExactConfig::default() } }
+}
+
+/// Drive-time options of [`solve_arc`].
+fn drive_options(objective: ArcObjective) -> ArcOptions {
+    ArcOptions { objective, functional: Objective::Drive, ..ArcOptions::default() }
 }
 
 /// `(served, total drive)` by Formulation B through `solve` (so the checker has passed it), asserting
@@ -47,12 +61,11 @@ fn brute_force_equals_set_packing_equals_arc() {
     for seed in 0..600u64 {
         let inst = tiny(seed);
         let brute = brute_force(&inst);
-        let a = served_drive(&inst, &solve(&Exact::default(), &inst).unwrap());
+        let a = served_drive(&inst, &solve(&set_packing(), &inst).unwrap());
         let b = arc_optimum(&inst);
         assert_eq!((brute, a), (b, b), "seed {seed}: (brute force, set packing) vs arc");
         if seed % 3 == 0 {
-            let big_m =
-                solve_arc(&inst, &ArcOptions { objective: ArcObjective::BigM, ..ArcOptions::default() }).unwrap();
+            let big_m = solve_arc(&inst, &drive_options(ArcObjective::BigM)).unwrap();
             assert_eq!((big_m.served, big_m.drive), b, "seed {seed}: big-M form");
             assert_eq!(big_m.served_optimum, Some(b.0), "seed {seed}");
         }
@@ -65,9 +78,22 @@ fn brute_force_equals_set_packing_equals_arc() {
 /// Brute force = Formulation A = Formulation B.
 fn three_way(inst: &Instance, what: &str) {
     let brute = brute_force(inst);
-    let a = served_drive(inst, &solve(&Exact::default(), inst).unwrap());
+    let a = served_drive(inst, &solve(&set_packing(), inst).unwrap());
     let b = arc_optimum(inst);
     assert_eq!((brute, a), (b, b), "{what}: (brute force, set packing) vs arc");
+}
+
+/// Formulation A = Formulation B on (served, total route duration) with `objective=duration`, both
+/// forms of B; the arc MILP's `E_k` must agree with the checker's durations (checked inside).
+fn same_duration(inst: &Instance, what: &str) {
+    let a = solve(&Exact::default(), inst).unwrap();
+    let b = solve(&arc_with(Objective::Duration), inst).unwrap();
+    assert_eq!(b.details["exact"]["status"], "optimal", "{what}");
+    let key = |s: &ridematch::model::Solution| (s.served_count, s.total_route_duration_s);
+    assert_eq!(key(&a), key(&b), "{what}: set packing vs arc, duration");
+    let opts = ArcOptions { objective: ArcObjective::BigM, ..ArcOptions::default() };
+    let m = solve_arc(inst, &opts).unwrap();
+    assert_eq!((m.served, m.duration), key(&b), "{what}: big-M form, duration");
 }
 
 /// The three-way check on what §3.7's generator leaves out: §3.7 instances with a dwell of 0–2 per
@@ -93,6 +119,7 @@ fn three_way_with_dwell_parties_anchor_times_and_grid() {
         }
         if let Ok(inst) = Instance::new(file, base.oracle_arc()) {
             three_way(&inst, &format!("varied seed {seed}"));
+            same_duration(&inst, &format!("varied seed {seed}"));
             done += 1;
         }
     }
@@ -129,7 +156,7 @@ fn example_a() {
     }
     let inst = l.build();
     assert_eq!(arc_optimum(&inst), (3, 12));
-    let sol = solve_arc(&inst, &ArcOptions::default()).unwrap();
+    let sol = solve_arc(&inst, &drive_options(ArcObjective::TwoPhase)).unwrap();
     assert_eq!(
         sol.plans,
         vec![
@@ -146,7 +173,7 @@ fn example_g_lexicographic() {
     let inst = example_g();
     assert_eq!(arc_optimum(&inst), (2, 8));
     for objective in [ArcObjective::TwoPhase, ArcObjective::BigM] {
-        let sol = solve_arc(&inst, &ArcOptions { objective, ..ArcOptions::default() }).unwrap();
+        let sol = solve_arc(&inst, &drive_options(objective)).unwrap();
         assert_eq!((sol.served, sol.drive, sol.served_optimum), (2, 8, Some(2)), "{objective:?}");
     }
 }
@@ -192,7 +219,7 @@ fn example_c_onboard() {
 fn example_i_prime_committed_stays() {
     let inst = tiny::example_i();
     assert_eq!(arc_optimum(&inst), (0, 6));
-    assert_eq!(served_drive(&inst, &solve(&Exact::default(), &inst).unwrap()), (0, 6));
+    assert_eq!(served_drive(&inst, &solve(&set_packing(), &inst).unwrap()), (0, 6));
 }
 
 /// The setting is parsed like every other: `formulation=arc` selects B, unknown values are errors.
@@ -204,9 +231,13 @@ fn formulation_setting() {
     l.request(1, 2, 0, 10, 21);
     let inst = l.build();
     let sol = solve(by_name("exact", &set(&["formulation=arc"])).unwrap().as_ref(), &inst).unwrap();
-    assert!(sol.details["exact"]["formulation"].as_str().unwrap().starts_with("arc"));
+    assert_eq!(sol.details["exact"]["config"]["formulation"], "arc");
     assert_eq!(served_drive(&inst, &sol), (1, 2));
     assert!(by_name("exact", &set(&["formulation=arcs"])).is_err());
+    // A model over `max_arcs` is not solved: a status with every vehicle's current plan.
     let tiny_limit = by_name("exact", &set(&["formulation=arc", "max_arcs=3"])).unwrap();
-    assert!(solve(tiny_limit.as_ref(), &inst).is_err());
+    let cut = solve(tiny_limit.as_ref(), &inst).unwrap();
+    assert!(cut.verified && cut.served_count == 0);
+    assert_eq!(cut.details["exact"]["status"], "status-quo");
+    assert_eq!(cut.details["exact"]["cut"]["limit"], "max-arcs");
 }

@@ -4,7 +4,6 @@
 
 pub mod alonso_mora;
 pub mod exact;
-pub mod exact_arc;
 pub mod gmomatch;
 pub(crate) mod lp_assignment;
 pub mod rebalance;

@@ -40,9 +40,9 @@ pub fn write(dir: &Path, study: &GapStudy) -> Result<(Vec<PathBuf>, Option<Strin
     let path = dir.join("summary.json");
     write_json(&path, &summary)?;
     written.push(path);
-    for (name, text) in [("instances.csv", instances(study).csv()), ("aggregates.csv", aggregates(study).csv())] {
+    for (name, bytes) in [("instances.csv", instances_csv(study)?), ("aggregates.csv", aggregates_csv(study)?)] {
         let path = dir.join(name);
-        write_atomic(&path, text.as_bytes())?;
+        write_atomic(&path, &bytes)?;
         written.push(path);
     }
     let path = dir.join("report.md");
@@ -52,60 +52,100 @@ pub fn write(dir: &Path, study: &GapStudy) -> Result<(Vec<PathBuf>, Option<Strin
     Ok((written, figure_note))
 }
 
-fn instances(study: &GapStudy) -> Table {
-    let mut t = Table::new(&[
+/// A value, or an empty cell when absent.
+fn opt<T: std::fmt::Display>(x: Option<T>) -> String {
+    x.map_or_else(String::new, |v| v.to_string())
+}
+
+/// Rows written by the `csv` crate (quoting as needed) into memory.
+fn to_csv(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> Result<Vec<u8>, Error> {
+    let fail = |e: csv::Error| Error::invalid("gap study CSV", e.to_string());
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header).map_err(fail)?;
+    for row in rows {
+        w.write_record(&row).map_err(fail)?;
+    }
+    w.into_inner().map_err(|e| Error::invalid("gap study CSV", e.to_string()))
+}
+
+/// The reference's limit cut, as `limit@stage`, or empty.
+fn cut_cell(cut: Option<&crate::matching::exact::Cut>) -> String {
+    cut.map_or_else(String::new, |c| {
+        let name = |v: serde_json::Value| v.as_str().unwrap_or_default().to_string();
+        format!("{}@{}", name(json!(c.limit)), name(json!(c.stage)))
+    })
+}
+
+fn instances_csv(study: &GapStudy) -> Result<Vec<u8>, Error> {
+    let header = [
         "family",
         "seed",
         "requests",
         "reference",
         "ref_served",
+        "ref_duration_s",
         "ref_drive_s",
+        "ref_cut",
         "ref_time_s",
         "algorithm",
         "served",
-        "drive_s",
         "duration_s",
+        "drive_s",
         "verified",
         "time_s",
         "served_gap",
+        "duration_gap",
         "drive_gap",
         "weighted_gap",
         "optimal",
-    ]);
-    for r in &study.records {
-        for o in &r.outcomes {
-            t.push(vec![
+        "time_limited",
+    ];
+    let rows = study.records.iter().flat_map(|r| {
+        r.outcomes.iter().map(move |o| {
+            let re = match &r.reference_reassignable {
+                Some(x) if o.algorithm.starts_with("alonso-mora") => x,
+                _ => &r.reference,
+            };
+            vec![
                 r.family.clone(),
                 r.seed.to_string(),
                 r.requests.to_string(),
-                r.reference.kind.clone(),
-                r.reference.served.map_or_else(String::new, |s| s.to_string()),
-                r.reference.drive_s.map_or_else(String::new, |s| s.to_string()),
-                format!("{:.6}", r.reference.time_s),
+                re.kind.clone(),
+                opt(re.served),
+                opt(re.duration_s),
+                opt(re.drive_s),
+                cut_cell(re.cut.as_ref()),
+                format!("{:.6}", re.time_s),
                 o.algorithm.clone(),
                 o.served.to_string(),
-                o.drive_s.to_string(),
                 o.duration_s.to_string(),
+                o.drive_s.to_string(),
                 o.verified.to_string(),
                 format!("{:.6}", o.time_s),
                 cell(o.served_gap),
+                cell(o.duration_gap),
                 cell(o.drive_gap),
                 cell(o.weighted_gap),
-                o.optimal.map_or_else(String::new, |b| b.to_string()),
-            ]);
-        }
-    }
-    t
+                opt(o.optimal),
+                o.time_limited.to_string(),
+            ]
+        })
+    });
+    to_csv(&header, rows)
 }
 
-fn aggregates(study: &GapStudy) -> Table {
-    let mut t = Table::new(&[
+fn aggregates_csv(study: &GapStudy) -> Result<Vec<u8>, Error> {
+    let header = [
         "family",
         "algorithm",
         "instances",
         "served_gap_mean",
         "served_gap_median",
         "served_gap_p95",
+        "duration_gap_n",
+        "duration_gap_mean",
+        "duration_gap_median",
+        "duration_gap_p95",
         "drive_gap_n",
         "drive_gap_mean",
         "drive_gap_median",
@@ -115,15 +155,19 @@ fn aggregates(study: &GapStudy) -> Table {
         "weighted_gap_p95",
         "share_optimal",
         "time_median_s",
-    ]);
-    for a in &study.aggregates {
-        t.push(vec![
+    ];
+    let rows = study.aggregates.iter().map(|a| {
+        vec![
             a.family.clone(),
             a.algorithm.clone(),
             a.instances.to_string(),
             cell(a.served_gap.mean),
             cell(a.served_gap.median),
             cell(a.served_gap.p95),
+            a.duration_gap.n.to_string(),
+            cell(a.duration_gap.mean),
+            cell(a.duration_gap.median),
+            cell(a.duration_gap.p95),
             a.drive_gap.n.to_string(),
             cell(a.drive_gap.mean),
             cell(a.drive_gap.median),
@@ -133,24 +177,38 @@ fn aggregates(study: &GapStudy) -> Table {
             cell(a.weighted_gap.p95),
             cell(a.share_optimal),
             cell(a.time_s.median),
-        ]);
-    }
-    t
+        ]
+    });
+    to_csv(&header, rows)
 }
 
 fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> String {
     let c = &study.config;
     let mut s = format!(
         "# Optimality-gap study\n\nNetwork `{}`; {} instances per family (seeds from {}); exact optimum by \
-         Formulation A (set packing, backend `{}`, MIP gap 0, {} s per phase); weighted objective = drive + {} s \
-         per unserved request. Gaps are relative: served gap `(served* − served) / served*`, drive gap \
-         `(drive − drive*) / drive*` on instances with equal served, weighted gap likewise. Families marked \
-         \"LP bound\" compare with the set-packing LP relaxation's bound on served requests (an upper bound on \
-         the true gap). Alonso-Mora may move assigned requests between vehicles (its must-serve rule): on fleets \
-         with assigned requests it is compared with the committed-reassignable optimum (or its LP bound) \
-         instead, so every gap is measured within the algorithm's own feasible set.\n\n",
-        study.network, c.instances, c.seed, study.backend, c.exact_time_limit_s, c.penalty_s
+         Formulation A (set packing, backend `{}`, MIP gap 0) for each functional, route duration and drive \
+         time, under work limits only ({} columns, {} exhaustive-search nodes per instance; no wall-clock \
+         limit, so the records are the same on every machine); weighted objective = route duration + {} s \
+         per unserved request. Gaps are relative: served gap `(served* − served) / served*`, duration gap \
+         `(duration − duration*) / duration*` and drive gap `(drive − drive*) / drive*` on instances with \
+         equal served, weighted gap likewise. Families marked \"LP bound\" compare with the set-packing LP \
+         relaxation's bound on served requests (an upper bound on the true gap). Alonso-Mora may move \
+         assigned requests between vehicles (its must-serve rule): on fleets with assigned requests it is \
+         compared with the committed-reassignable optimum (or its LP bound) instead, so every gap is \
+         measured within the algorithm's own feasible set.\n\n",
+        study.network, c.instances, c.seed, study.backend, c.max_columns, c.max_route_nodes, c.penalty_s
     );
+    s.push_str("## Algorithms\n\nEach heuristic minimises its own functional; the study measures it on both.\n\n");
+    let mut alg = Table::new(&["algorithm", "settings", "optimises"]);
+    for a in &c.algorithms {
+        alg.push(vec![
+            a.label.clone(),
+            format!("`--algo {} {}`", a.algo, a.set.iter().map(|x| format!("--set {x}")).collect::<Vec<_>>().join(" ")),
+            a.optimises.clone(),
+        ]);
+    }
+    s.push_str(&alg.markdown());
+    s.push_str("\n## Gaps\n\n");
     let mut t = Table::new(&[
         "family",
         "algorithm",
@@ -158,6 +216,7 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
         "served gap mean",
         "median",
         "p95",
+        "duration gap mean (n)",
         "drive gap mean (n)",
         "weighted gap mean",
         "p95",
@@ -172,6 +231,7 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
             pct(a.served_gap.mean),
             pct(a.served_gap.median),
             pct(a.served_gap.p95),
+            format!("{} ({})", pct(a.duration_gap.mean), a.duration_gap.n),
             format!("{} ({})", pct(a.drive_gap.mean), a.drive_gap.n),
             pct(a.weighted_gap.mean),
             pct(a.weighted_gap.p95),
@@ -180,7 +240,15 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
         ]);
     }
     s.push_str(&t.markdown());
-    let mut r = Table::new(&["family", "reference", "instances", "proven", "median time (s)", "max time (s)"]);
+    let mut r = Table::new(&[
+        "family",
+        "reference",
+        "instances",
+        "proven",
+        "cut by a work limit",
+        "median time (s)",
+        "max time (s)",
+    ]);
     for fam in &c.families {
         let recs: Vec<_> = study.records.iter().filter(|x| x.family == fam.name).collect();
         let times = crate::study::stats::Summary::of(recs.iter().map(|x| x.reference.time_s));
@@ -190,6 +258,12 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
             kinds.into_iter().collect::<Vec<_>>().join(", "),
             recs.len().to_string(),
             recs.iter().filter(|x| x.reference.proven).count().to_string(),
+            recs.iter()
+                .filter(|x| {
+                    x.reference.cut.is_some() || x.reference_reassignable.as_ref().is_some_and(|y| y.cut.is_some())
+                })
+                .count()
+                .to_string(),
             num(times.median, 3),
             num(times.max, 3),
         ]);
@@ -218,7 +292,8 @@ fn figure_charts(study: &GapStudy) -> Vec<(&'static str, LineChart)> {
             .config
             .algorithms
             .iter()
-            .map(|(label, _, _)| {
+            .map(|a| &a.label)
+            .map(|label| {
                 let pts = sizes
                     .iter()
                     .filter_map(|f| {
@@ -262,7 +337,8 @@ fn figure_charts(study: &GapStudy) -> Vec<(&'static str, LineChart)> {
         .config
         .algorithms
         .iter()
-        .map(|(label, _, _)| {
+        .map(|a| &a.label)
+        .map(|label| {
             let mut g: Vec<f64> = study
                 .records
                 .iter()

@@ -3,6 +3,7 @@
 
 use super::view::{RouteCost, StopInfo};
 use crate::model::{Instance, NodeId, RequestId, Seconds, Stop, VehicleId};
+use std::time::Instant;
 
 /// Most requests (onboard plus to pick up) [`best_route`] accepts: bit sets are `u64`.
 pub const MAX_EXHAUSTIVE_REQUESTS: usize = 32;
@@ -32,7 +33,46 @@ pub struct BestRoute {
 /// # Panics
 /// More than [`MAX_EXHAUSTIVE_REQUESTS`] requests in all, or a request in `pickups` twice.
 pub fn best_route(inst: &Instance, v: VehicleId, pickups: &[RequestId], cost: RouteCost) -> Option<BestRoute> {
-    search(inst, v, pickups.iter().copied(), cost, true, Seconds::MAX)
+    search_limited(inst, v, pickups.iter().copied(), cost, true, Seconds::MAX, UNLIMITED).0
+}
+
+/// A work limit shared by a series of [`best_route_within`] calls: search nodes left (deterministic)
+/// and an optional wall-clock deadline (checked every 1,024 nodes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SearchBudget {
+    /// Search nodes that may still be expanded.
+    pub nodes: u64,
+    /// Stop when this instant has passed.
+    pub deadline: Option<Instant>,
+}
+
+/// Which part of a [`SearchBudget`] ran out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BudgetExhausted {
+    /// No search nodes left.
+    Nodes,
+    /// The deadline passed.
+    Deadline,
+}
+
+/// [`best_route`] within `budget`, which it draws down by the nodes it expands: `Err` when the budget
+/// ran out before the search was complete (no answer, since a partial search proves nothing).
+///
+/// # Errors
+/// The budget ran out.
+pub fn best_route_within(
+    inst: &Instance,
+    v: VehicleId,
+    pickups: &[RequestId],
+    cost: RouteCost,
+    budget: &mut SearchBudget,
+) -> Result<Option<BestRoute>, BudgetExhausted> {
+    let (found, expanded, cut) = search_limited(inst, v, pickups.iter().copied(), cost, true, Seconds::MAX, *budget);
+    budget.nodes = budget.nodes.saturating_sub(expanded);
+    match cut {
+        Some(c) => Err(c),
+        None => Ok(found),
+    }
 }
 
 /// [`best_route`] among routes cheaper than `bound` (a known feasible cost, such as an insertion's):
@@ -44,7 +84,7 @@ pub fn best_route_below(
     cost: RouteCost,
     bound: Seconds,
 ) -> Option<BestRoute> {
-    search(inst, v, pickups.iter().copied(), cost, true, bound)
+    search_limited(inst, v, pickups.iter().copied(), cost, true, bound, UNLIMITED).0
 }
 
 /// [`best_route`]'s cost alone (no plan is built): the same search and value.
@@ -54,7 +94,7 @@ pub fn best_route_cost(
     pickups: impl Iterator<Item = RequestId>,
     cost: RouteCost,
 ) -> Option<Seconds> {
-    search(inst, v, pickups, cost, false, Seconds::MAX).map(|b| b.cost)
+    search_limited(inst, v, pickups, cost, false, Seconds::MAX, UNLIMITED).0.map(|b| b.cost)
 }
 
 thread_local! {
@@ -70,14 +110,19 @@ struct Buffers {
     children: Vec<(Seconds, bool, u8)>,
 }
 
-fn search(
+/// No limit: every search that is not given a budget.
+const UNLIMITED: SearchBudget = SearchBudget { nodes: u64::MAX, deadline: None };
+
+/// The search within `budget`: what it found, the nodes it expanded, and whether the budget cut it.
+fn search_limited(
     inst: &Instance,
     v: VehicleId,
     pickups: impl Iterator<Item = RequestId>,
     cost: RouteCost,
     want_plan: bool,
     bound: Seconds,
-) -> Option<BestRoute> {
+    budget: SearchBudget,
+) -> (Option<BestRoute>, u64, Option<BudgetExhausted>) {
     let veh = inst.vehicle(v);
     let m = veh.onboard.len();
     // Item k: onboard for k < m (drop-off only), else to pick up and drop off. Each part sorted by id,
@@ -114,18 +159,21 @@ fn search(
         best: bound,
         bufs,
         expanded: 0,
+        budget,
+        cut: None,
     };
     let load: i64 = veh.onboard.iter().map(|&r| i64::from(inst.request(r).pax)).sum();
     if load <= s.cap {
         s.dfs(veh.anchor, veh.anchor_time, load, onboard_mask, 0, 0, 0);
     }
-    let found = (s.best < bound).then(|| BestRoute {
+    let found = (s.best < bound && s.cut.is_none()).then(|| BestRoute {
         cost: s.best,
         plan: if want_plan { s.bufs.best_plan.clone() } else { Vec::new() },
         expanded: s.expanded,
     });
+    let (expanded, cut) = (s.expanded, s.cut);
     SCRATCH.with(|c| c.replace(s.bufs));
-    found
+    (found, expanded, cut)
 }
 
 /// One request of the search: its two stops, direct time and earliest possible arrival `e_r + H_r`.
@@ -150,13 +198,27 @@ struct Search<'a> {
     /// level: `(leg, is_pickup, item)`).
     bufs: Buffers,
     expanded: u64,
+    /// The work limit, and which part of it stopped the search.
+    budget: SearchBudget,
+    cut: Option<BudgetExhausted>,
 }
 
 impl Search<'_> {
     /// `t`: departure time from `at`; `picked`: requests on board or picked up; `dropped`: done.
     #[allow(clippy::too_many_arguments)]
     fn dfs(&mut self, at: NodeId, t: Seconds, load: i64, picked: u64, dropped: u64, drive: Seconds, delay: Seconds) {
+        if self.cut.is_some() {
+            return;
+        }
         self.expanded += 1;
+        if self.expanded > self.budget.nodes {
+            self.cut = Some(BudgetExhausted::Nodes);
+            return;
+        }
+        if self.expanded.is_multiple_of(1024) && self.budget.deadline.is_some_and(|d| Instant::now() >= d) {
+            self.cut = Some(BudgetExhausted::Deadline);
+            return;
+        }
         if dropped == self.all {
             let value = match self.cost {
                 RouteCost::Duration => t - self.t0,

@@ -11,7 +11,10 @@ pub mod path_cost;
 pub mod schedule;
 pub mod view;
 
-pub use exhaustive::{best_route, best_route_below, best_route_cost, BestRoute, MAX_EXHAUSTIVE_REQUESTS};
+pub use exhaustive::{
+    best_route, best_route_below, best_route_cost, best_route_within, BestRoute, BudgetExhausted, SearchBudget,
+    MAX_EXHAUSTIVE_REQUESTS,
+};
 pub use insertion::{Insertion, SearchStats};
 pub use path_cost::{
     add_request, insert_request, merge_cost, merge_tour, ordered_positions, paper_combinations, path_cost,

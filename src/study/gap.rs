@@ -1,12 +1,16 @@
-//! The optimality-gap study (SPEC §4, issue 8): generated instance families, every heuristic against
-//! the proven batch optimum (Formulation A), and beyond the exact range against the LP-relaxation bound
-//! of the set-packing model. Free of I/O: [`run`] returns the records and their aggregates; rendering
-//! is `report::gap`.
+//! The optimality-gap study: generated instance families, every heuristic against the proven batch
+//! optimum (Formulation A) of each functional (route duration and drive time), and beyond the exact
+//! range against the LP-relaxation bound of the set-packing model. Deterministic: the exact solver runs
+//! under work limits only (columns and exhaustive-search nodes), never a wall-clock limit, and every
+//! reference a limit cut says so. Free of I/O: [`run_with`] returns the records and their aggregates
+//! and reports progress to a callback; rendering is `report::gap`.
 
 use super::stats::Summary;
 use crate::generate::{generate_batch, BatchConfig, DemandModel, OdSampler, DEFAULT_HOTSPOTS};
-use crate::matching::exact::{enumerate_columns_with, open_requests, Exact, ExactConfig};
-use crate::matching::{by_name, solve, Settings};
+use crate::matching::exact::{
+    enumerate_columns_with, open_requests, set_packing, ColumnLimits, Cut, ExactConfig, ExactStatus, Objective,
+};
+use crate::matching::{by_name, solve, Phases, Settings};
 use crate::model::{Instance, Seconds, Solution, Stop};
 use crate::network::{downtown, TravelTimes};
 use crate::routing::{check_plan, Holding};
@@ -49,23 +53,40 @@ pub struct Family {
     pub exact: bool,
 }
 
-/// The algorithms compared: a label and `ridematch solve` arguments.
-pub fn default_algorithms() -> Vec<(String, String, Vec<String>)> {
-    let a = |label: &str, algo: &str, set: &[&str]| {
-        (label.to_string(), algo.to_string(), set.iter().map(|s| s.to_string()).collect())
+/// One algorithm of the study: its label, `ridematch solve` arguments, and the functional it optimises.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Algorithm {
+    /// Its label in tables and figures.
+    pub label: String,
+    /// `--algo`.
+    pub algo: String,
+    /// `--set` items.
+    pub set: Vec<String>,
+    /// The functional its own objective minimises, in words.
+    pub optimises: String,
+}
+
+/// The algorithms compared.
+pub fn default_algorithms() -> Vec<Algorithm> {
+    let a = |label: &str, algo: &str, set: &[&str], optimises: &str| Algorithm {
+        label: label.to_string(),
+        algo: algo.to_string(),
+        set: set.iter().map(|s| s.to_string()).collect(),
+        optimises: optimises.to_string(),
     };
     vec![
-        a("gmomatch", "gmomatch", &[]),
-        a("gmomatch cost=marginal", "gmomatch", &["cost=marginal"]),
-        a("gmomatch merge_weight=savings", "gmomatch", &["merge_weight=savings"]),
-        a("simonetto preset=paper", "simonetto", &["preset=paper"]),
-        a("simonetto", "simonetto", &[]),
+        a("gmomatch", "gmomatch", &[], "route duration (cost=total)"),
+        a("gmomatch cost=marginal", "gmomatch", &["cost=marginal"], "route duration increase (cost=marginal)"),
+        a("gmomatch merge_weight=savings", "gmomatch", &["merge_weight=savings"], "route duration (cost=total)"),
+        a("simonetto preset=paper", "simonetto", &["preset=paper"], "route duration (paper preset)"),
+        a("simonetto", "simonetto", &[], "passenger delay"),
         // A trip cap instead of the RTV time budget, so that the study is deterministic (as long as the
         // ILP time limit does not stop it; the records say when it did).
         a(
             "alonso-mora",
             "alonso-mora",
             &["rtv_time_budget_s=unlimited", "max_trips_per_vehicle=2000", "ilp_time_limit_s=10", "rebalancing=off"],
+            "passenger delay (default cost)",
         ),
     ]
 }
@@ -110,16 +131,16 @@ pub struct GapConfig {
     pub instances: usize,
     /// Base seed: instance `k` of family `j` uses seed `seed + 1000·j + k`.
     pub seed: u64,
-    /// Time limit of each exact ILP phase, seconds.
-    pub exact_time_limit_s: f64,
-    /// Refuse exact (and the LP bound) above this many columns.
+    /// Work limit of the exact solver and the LP bound: columns per instance.
     pub max_columns: usize,
-    /// Penalty per unserved request in the weighted objective `drive + penalty · unserved`, seconds.
+    /// Work limit of the exact solver and the LP bound: exhaustive-search nodes per instance.
+    pub max_route_nodes: u64,
+    /// Penalty per unserved request in the weighted objective `duration + penalty · unserved`, seconds.
     pub penalty_s: Seconds,
     /// The families.
     pub families: Vec<Family>,
     /// The algorithms: label, `--algo`, `--set` items.
-    pub algorithms: Vec<(String, String, Vec<String>)>,
+    pub algorithms: Vec<Algorithm>,
 }
 
 impl Default for GapConfig {
@@ -127,8 +148,8 @@ impl Default for GapConfig {
         GapConfig {
             instances: 5,
             seed: 1,
-            exact_time_limit_s: 60.0,
             max_columns: 200_000,
+            max_route_nodes: 1_000_000_000,
             penalty_s: 1800,
             families: default_families(),
             algorithms: default_algorithms(),
@@ -136,20 +157,25 @@ impl Default for GapConfig {
     }
 }
 
-/// The reference of one instance: the proven optimum, or an LP bound on served requests.
+/// The reference of one instance: the proven optimum of each functional, or an LP bound on served
+/// requests.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Reference {
-    /// `exact`, `exact (not proven)`, `lp bound`, or why there is none.
+    /// `exact`, `lp bound`, or why there is none.
     pub kind: String,
     /// Pool requests served by the optimum (or the LP bound, rounded down).
     pub served: Option<usize>,
-    /// Total drive time of the optimum.
+    /// Least total route duration at `served` (proven).
+    pub duration_s: Option<Seconds>,
+    /// Least total drive time at `served` (proven).
     pub drive_s: Option<Seconds>,
-    /// Whether the optimum is proven (MIP gap 0).
+    /// Whether `served` is the proven optimum (MIP gap 0).
     pub proven: bool,
+    /// What a work limit cut (the exact solve, or the LP bound's enumeration), if anything.
+    pub cut: Option<Cut>,
     /// Columns enumerated.
     pub columns: usize,
-    /// Wall-clock seconds.
+    /// Wall-clock seconds (the only field that differs between runs).
     pub time_s: f64,
 }
 
@@ -160,9 +186,9 @@ pub struct Outcome {
     pub algorithm: String,
     /// Pool requests served.
     pub served: usize,
-    /// Total drive time of the plans (the exact objective's second term).
+    /// Total drive time of the plans.
     pub drive_s: Seconds,
-    /// Total route duration (waiting included).
+    /// Total route duration (waiting and dwell included).
     pub duration_s: Seconds,
     /// The independent checker's verdict.
     pub verified: bool,
@@ -170,11 +196,13 @@ pub struct Outcome {
     pub time_s: f64,
     /// `(served* − served) / served*` (against the LP bound where there is no optimum).
     pub served_gap: Option<f64>,
+    /// `(duration − duration*) / duration*` when served equals the optimum's.
+    pub duration_gap: Option<f64>,
     /// `(drive − drive*) / drive*` when served equals the optimum's.
     pub drive_gap: Option<f64>,
-    /// Relative gap of `drive + penalty · unserved`.
+    /// Relative gap of `duration + penalty · unserved`.
     pub weighted_gap: Option<f64>,
-    /// Served and drive equal to the proven optimum's.
+    /// Served and route duration equal to the proven optimum's.
     pub optimal: Option<bool>,
     /// A time limit stopped the algorithm's own solver (Alonso-Mora's ILP): its result may vary.
     pub time_limited: bool,
@@ -209,6 +237,8 @@ pub struct Aggregate {
     pub instances: usize,
     /// Served gap statistics.
     pub served_gap: Summary,
+    /// Duration gap statistics (instances with equal served only).
+    pub duration_gap: Summary,
     /// Drive gap statistics (instances with equal served only).
     pub drive_gap: Summary,
     /// Weighted objective gap statistics.
@@ -234,11 +264,31 @@ pub struct GapStudy {
     pub aggregates: Vec<Aggregate>,
 }
 
-/// Runs the study on the embedded `downtown` network.
+/// Progress of a running study: instances done out of the total, and the family being run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress<'a> {
+    /// Instances finished.
+    pub done: usize,
+    /// Instances in all.
+    pub total: usize,
+    /// The family of the next instance (the last one when `done == total`).
+    pub family: &'a str,
+}
+
+/// [`run_with`] without progress reports.
+///
+/// # Errors
+/// As [`run_with`].
+pub fn run(cfg: &GapConfig) -> Result<GapStudy, Error> {
+    run_with(cfg, &mut |_| {})
+}
+
+/// Runs the study on the embedded `downtown` network, calling `progress` before each instance and
+/// once at the end.
 ///
 /// # Errors
 /// A generator or matcher failure (a bug or an unusable configuration), naming the family and seed.
-pub fn run(cfg: &GapConfig) -> Result<GapStudy, Error> {
+pub fn run_with(cfg: &GapConfig, progress: &mut dyn FnMut(Progress<'_>)) -> Result<GapStudy, Error> {
     let net = downtown();
     let oracle = Arc::new(TravelTimes::free_flow(&net)?);
     let uniform = OdSampler::new(&net, &oracle, &DemandModel::Uniform)?;
@@ -246,11 +296,13 @@ pub fn run(cfg: &GapConfig) -> Result<GapStudy, Error> {
     let matchers = cfg
         .algorithms
         .iter()
-        .map(|(label, algo, set)| Ok((label.clone(), by_name(algo, &Settings::parse(set)?)?)))
+        .map(|a| Ok((a.label.clone(), by_name(&a.algo, &Settings::parse(&a.set)?)?)))
         .collect::<Result<Vec<_>, Error>>()?;
+    let total = cfg.families.len() * cfg.instances;
     let mut records = Vec::new();
     for (j, fam) in cfg.families.iter().enumerate() {
         for k in 0..cfg.instances {
+            progress(Progress { done: records.len(), total, family: &fam.name });
             let seed = cfg.seed + 1000 * j as u64 + k as u64;
             let where_ =
                 |e: Error| Error::invalid(format!("gap study, family '{}', seed {seed}", fam.name), e.to_string());
@@ -291,6 +343,8 @@ pub fn run(cfg: &GapConfig) -> Result<GapStudy, Error> {
             });
         }
     }
+    let last = cfg.families.last().map_or("", |f| f.name.as_str());
+    progress(Progress { done: records.len(), total, family: last });
     let aggregates = aggregate(cfg, &records);
     Ok(GapStudy { config: cfg.clone(), network: "downtown".into(), backend: ilp_backend().into(), records, aggregates })
 }
@@ -307,49 +361,60 @@ pub fn drive_time(inst: &Instance, sol: &Solution) -> Seconds {
         .sum()
 }
 
-/// The proven optimum (with `exact`), else the LP bound on served requests; with `reassignable`, of
-/// the committed-reassignable variant (whose LP bound relaxes "assigned exactly once" to "at most once",
-/// still an upper bound).
+/// The proven optimum of both functionals (with `exact`; one enumeration, one first phase and a second
+/// phase per functional), else the LP bound on served requests; with `reassignable`, of the
+/// committed-reassignable variant (whose LP bound relaxes "assigned exactly once" to "at most once",
+/// still an upper bound). Work limits only: the result does not depend on the machine.
 fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConfig) -> Result<Reference, Error> {
     let start = Instant::now();
-    let mut attempt = None;
+    let mut cut = None;
     if exact {
-        let m = Exact {
-            config: ExactConfig {
-                time_limit_s: Some(cfg.exact_time_limit_s),
-                max_columns: cfg.max_columns,
-                committed_reassignable: reassignable,
-                ..ExactConfig::default()
-            },
+        let config = ExactConfig {
+            time_limit_s: None,
+            max_columns: cfg.max_columns,
+            max_route_nodes: Some(cfg.max_route_nodes),
+            committed_reassignable: reassignable,
+            ..ExactConfig::default()
         };
-        if let Ok(sol) = solve(&m, inst) {
-            let d = &sol.details["exact"];
-            if d["proven_optimal"].as_bool().unwrap_or(false) {
-                return Ok(Reference {
-                    kind: "exact".into(),
-                    served: Some(sol.served_count),
-                    drive_s: Some(drive_time(inst, &sol)),
-                    proven: true,
-                    columns: d["columns"].as_u64().unwrap_or(0) as usize,
-                    time_s: start.elapsed().as_secs_f64(),
-                });
-            }
+        let (solved, (columns, _)) = set_packing::solve(inst, &config, &Objective::ALL, &mut Phases::default());
+        let holding = if reassignable { Holding::Reassignable } else { Holding::Own };
+        let value = |o: Objective| {
+            let s = &solved[o.index()];
+            (s.status == ExactStatus::Optimal).then(|| crate::matching::exact::total(inst, &s.plans, holding, o))
+        };
+        if let Some(n) = solved[0].served_optimum {
+            return Ok(Reference {
+                kind: "exact".into(),
+                served: Some(n),
+                duration_s: value(Objective::Duration),
+                drive_s: value(Objective::Drive),
+                proven: true,
+                cut: solved.iter().find_map(|s| s.cut.clone()),
+                columns,
+                time_s: start.elapsed().as_secs_f64(),
+            });
         }
-        attempt = Some("exact not proven within the limits, ");
+        cut = solved[0].cut.clone();
     }
-    let note = attempt.unwrap_or_default();
-    let none = |kind: String, columns| Reference {
+    let note = if exact { "exact cut by a work limit, " } else { "" };
+    let none = |kind: String, columns, cut| Reference {
         kind,
         served: None,
+        duration_s: None,
         drive_s: None,
         proven: false,
+        cut,
         columns,
         time_s: start.elapsed().as_secs_f64(),
     };
-    let columns = match enumerate_columns_with(inst, cfg.max_columns, reassignable) {
-        Ok(c) => c,
-        Err(_) => return Ok(none(format!("none: {note}more than {} columns", cfg.max_columns), cfg.max_columns)),
-    };
+    let limits =
+        ColumnLimits { max_columns: cfg.max_columns, max_route_nodes: Some(cfg.max_route_nodes), deadline: None };
+    let e = enumerate_columns_with(inst, reassignable, &[Objective::Drive], &limits);
+    if let Some(limit) = e.cut {
+        let c = Cut::new(limit, crate::matching::exact::Stage::Enumeration);
+        return Ok(none(format!("none: {note}LP bound's enumeration cut"), e.columns.len(), Some(c)));
+    }
+    let columns = e.columns;
     let open = open_requests(inst, reassignable);
     let row: std::collections::BTreeMap<_, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
     let packing: Vec<PackingColumn> = columns
@@ -361,17 +426,19 @@ fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConf
         })
         .collect();
     let lp = set_packing_model(open.len(), &packing, true)
-        .and_then(|m| solve_lp_clarabel(&m, Some(cfg.exact_time_limit_s)))
+        .and_then(|m| solve_lp_clarabel(&m, None))
         .map_err(|e| Error::invalid("gap study LP bound", e.to_string()))?;
     if lp.status != LpStatus::Optimal {
-        return Ok(none(format!("none: {note}LP {:?}", lp.status), columns.len()));
+        return Ok(none(format!("none: {note}LP {:?}", lp.status).to_lowercase(), columns.len(), cut));
     }
     Ok(Reference {
         kind: format!("{note}lp bound"),
         // The LP maximum, less a tolerance, rounded down: an upper bound on the served optimum.
         served: Some((-lp.objective + 1e-6).floor().max(0.0) as usize),
+        duration_s: None,
         drive_s: None,
         proven: false,
+        cut,
         columns: columns.len(),
         time_s: start.elapsed().as_secs_f64(),
     })
@@ -380,31 +447,31 @@ fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConf
 fn outcome(label: &str, inst: &Instance, sol: &Solution, r: &Reference, penalty: Seconds) -> Outcome {
     let served = sol.served_count;
     let drive = drive_time(inst, sol);
+    let duration = sol.total_route_duration_s;
     let rel = |a: f64, b: f64| if b > 0.0 { (a - b) / b } else { 0.0 };
     let usable = r.proven || r.kind.ends_with("lp bound");
     let served_gap =
         r.served.filter(|_| usable).map(|s| if s > 0 { (s as f64 - served as f64) / s as f64 } else { 0.0 });
-    let (drive_gap, weighted_gap, optimal) = match (r.served, r.drive_s) {
+    let at_optimum = r.proven && r.served == Some(served);
+    let gap_of = |best: Option<Seconds>, mine: Seconds| best.filter(|_| at_optimum).map(|b| rel(mine as f64, b as f64));
+    let unserved = |n: usize| (inst.pool().len() - n.min(inst.pool().len())) as i64;
+    let weighted = |n: usize, d: Seconds| (d + penalty * unserved(n)) as f64;
+    let (weighted_gap, optimal) = match (r.served, r.duration_s) {
         (Some(s), Some(d)) if r.proven => {
-            let unserved = |n: usize| (inst.pool().len() - n.min(inst.pool().len())) as i64;
-            let w = |n: usize, dr: Seconds| (dr + penalty * unserved(n)) as f64;
-            (
-                (served == s).then(|| rel(drive as f64, d as f64)),
-                Some(rel(w(served, drive), w(s, d))),
-                r.proven.then_some(served == s && drive == d),
-            )
+            (Some(rel(weighted(served, duration), weighted(s, d))), Some(served == s && duration == d))
         }
-        _ => (None, None, None),
+        _ => (None, None),
     };
     Outcome {
         algorithm: label.into(),
         served,
         drive_s: drive,
-        duration_s: sol.total_route_duration_s,
+        duration_s: duration,
         verified: sol.verified,
         time_s: sol.timing.cost_s + sol.timing.solution_s,
         served_gap,
-        drive_gap,
+        duration_gap: gap_of(r.duration_s, duration),
+        drive_gap: gap_of(r.drive_s, drive),
         weighted_gap,
         optimal,
         time_limited: sol.details.get("alonso_mora").is_some_and(|d| d["ilp"]["proven_optimal"] == false),
@@ -414,7 +481,7 @@ fn outcome(label: &str, inst: &Instance, sol: &Solution, r: &Reference, penalty:
 fn aggregate(cfg: &GapConfig, records: &[Record]) -> Vec<Aggregate> {
     let mut out = Vec::new();
     for fam in &cfg.families {
-        for (label, _, _) in &cfg.algorithms {
+        for label in cfg.algorithms.iter().map(|a| &a.label) {
             let rows: Vec<&Outcome> = records
                 .iter()
                 .filter(|r| r.family == fam.name)
@@ -427,6 +494,7 @@ fn aggregate(cfg: &GapConfig, records: &[Record]) -> Vec<Aggregate> {
                 algorithm: label.clone(),
                 instances: rows.iter().filter(|o| o.served_gap.is_some()).count(),
                 served_gap: take(|o| o.served_gap),
+                duration_gap: take(|o| o.duration_gap),
                 drive_gap: take(|o| o.drive_gap),
                 weighted_gap: take(|o| o.weighted_gap),
                 share_optimal: (!optimal.is_empty())

@@ -521,7 +521,7 @@ fn trip_contrast(inst: &Instance, max_columns: usize) -> Result<TripContrast, Er
         .iter()
         .map(|c| PackingColumn {
             elements: c.set.iter().map(at).collect(),
-            cost: c.drive as f64,
+            cost: c.cost(crate::matching::exact::Objective::Drive) as f64,
             group: Some(c.vehicle.index()),
         })
         .collect();

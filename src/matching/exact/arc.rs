@@ -1,113 +1,117 @@
-//! Formulation B of the exact batch problem (BASELINES.md §3.3, SPEC §4): the compact three-index arc
-//! MILP, an independent cross-check of the set-packing Formulation A in [`super::exact`].
+//! Formulation B of the exact batch problem: the compact three-index arc MILP, an independent
+//! cross-check of the set-packing Formulation A in [`super::set_packing`].
 //!
 //! It shares no code path with Formulation A except the travel-time oracle: no trip enumeration, no
 //! exhaustive routing. One binary `x^k_ij` per arc a vehicle may drive, one `z^k_r` per (vehicle, pool
-//! request) pair, and continuous service times `B`, loads `Q` and positions `U` per (vehicle, node),
-//! linked by the tight Cordeau-style big-M constraints (1)–(10) of §3.3. The lexicographic objective of
-//! §3.1 (most pool requests served, then least total drive time) is solved in two exact phases (relative
-//! MIP gap 0), or in one with the safe weight `M` of §3.3. The routes are decoded from `x` and each is
-//! re-checked by the one schedule checker, [`check_plan`], whose drive time must equal the MILP's.
+//! request) pair, continuous service times `B`, loads `Q` and positions `U` per (vehicle, node), and an
+//! end time `E_k` per vehicle, linked by tight Cordeau-style big-M constraints (1)–(10). The route
+//! duration of vehicle `k` is `E_k − T0_k`, with `E_k ≥ T0_k` and `E_k ≥ B_i + η` for the last stop `i`
+//! (the arc `(i, e_k)` is used); minimising it pushes the last service time to its earliest, which is the
+//! schedule checker's. The lexicographic objective (most pool requests served, then least total drive
+//! time or route duration) is solved in two exact phases (relative MIP gap 0), or in one with a safe
+//! weight `M`. The routes are decoded from `x` and each is re-checked by the one schedule checker,
+//! [`check_plan`], whose drive time and route duration must equal the MILP's.
 //!
 //! Assigned (committed) requests stay with their vehicle (`committed_reassignable = false`), as in
 //! Formulation A. Practical only for tiny instances (≤ 3 vehicles, ≤ 6 requests), which is its purpose.
 
-use super::exact::ExactConfig;
-use super::{MatchOutcome, Phases};
+use super::{time_left, Cut, ExactConfig, ExactStatus, Limit, Objective, Solved, Stage};
+use crate::matching::Phases;
 use crate::model::{Instance, NodeId, RequestId, Seconds, Stop, StopKind, VehicleId};
 use crate::routing::{check_plan, Holding};
 use crate::Error;
-use ridematch_solvers::lp::{ilp_backend, solve_ilp, IlpOptions, IlpStatus, LinearModel, Sense, VarSpec};
-use serde_json::json;
+use ridematch_solvers::lp::{solve_ilp, IlpOptions, IlpResult, IlpStatus, LinearModel, Sense, VarSpec};
 use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
 
-/// How the lexicographic objective of BASELINES.md §3.1 is solved.
+/// How the lexicographic objective is solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ArcObjective {
-    /// §3.2's two-phase form: phase 1 `max Σ z`, phase 2 `min Σ t x` subject to `Σ z = N*`.
+    /// Two phases: phase 1 `max Σ z`, phase 2 `min` the functional subject to `Σ z = N*`.
     TwoPhase,
-    /// §3.3's single weighted form `min Σ t x − M Σ z` with `M = 1 + Σ_k (|N_k| + 1) · max_{Arcs_k} t_ij`,
-    /// a bound on the total drive time, so that one more served request always wins.
+    /// One weighted solve `min functional − M Σ z`, with `M` one more than a bound on the functional's
+    /// total (drive: `Σ_k (|N_k| + 1) · max_{Arcs_k} t_ij`; duration: `Σ_k (max_i b_i + η − T0_k)`), so
+    /// that one more served request always wins.
     BigM,
 }
 
 /// Options of [`solve_arc`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArcOptions {
-    /// Wall-clock limit per ILP solve (`None`: none).
+    /// Wall-clock limit of the whole solve (`None`: none).
     pub time_limit_s: Option<f64>,
     /// Two phases or the safe big-M.
     pub objective: ArcObjective,
-    /// Refuse models with more arc variables than this (an error, not a guess).
+    /// The functional of the second criterion.
+    pub functional: Objective,
+    /// Do not solve models with more arc variables than this (a cut, not a guess).
     pub max_arcs: usize,
 }
 
 impl Default for ArcOptions {
     fn default() -> Self {
-        ArcOptions { time_limit_s: None, objective: ArcObjective::TwoPhase, max_arcs: 200_000 }
+        ArcOptions {
+            time_limit_s: None,
+            objective: ArcObjective::TwoPhase,
+            functional: Objective::Duration,
+            max_arcs: 200_000,
+        }
     }
 }
 
 /// What [`solve_arc`] found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArcSolution {
-    /// Status of the last ILP solve: `Optimal` means the lexicographic optimum is proven.
-    pub status: IlpStatus,
+    /// `Optimal` when the lexicographic optimum is proven; else a limit cut the solve (`cut`).
+    pub status: ExactStatus,
+    /// What cut the solve.
+    pub cut: Option<Cut>,
     /// The proven maximum number of pool requests served, when phase 1 (or the big-M solve) ended optimal.
     pub served_optimum: Option<usize>,
     /// Pool requests served by `plans`.
     pub served: usize,
     /// Total drive time of `plans` (checked equal to the MILP's `Σ t x`).
     pub drive: Seconds,
-    /// One plan per vehicle, decoded from `x` and passed by [`check_plan`].
+    /// Total route duration of `plans` (checked equal to the MILP's `Σ (E_k − T0_k)`).
+    pub duration: Seconds,
+    /// One plan per vehicle, decoded from `x` and passed by [`check_plan`] (the current plans when
+    /// `status` is `StatusQuo`).
     pub plans: Vec<Vec<Stop>>,
-    /// Binary variables (`x` and `z`).
+    /// Binary variables (`x` and `z`; 0 when the model was not built).
     pub binaries: usize,
     /// Constraints, before the phase-2 row.
     pub rows: usize,
 }
 
-/// Builds Formulation B for `inst` and solves it; the routes are decoded and re-checked.
+/// Builds Formulation B for `inst` and solves it; the routes are decoded and re-checked. A limit is a
+/// status: the best incumbent, or every vehicle's current plan when there is none.
 ///
 /// Complexity: `O(|K| · N²)` variables and constraints for `N` request nodes per vehicle; solving is
 /// branch and bound (exponential worst case).
 ///
 /// # Errors
-/// More than `max_arcs` arcs; a vehicle that cannot serve its own commitments (§3.1: impossible in a
-/// validated instance); a backend failure; no solution within the time limit; or an internal
+/// A vehicle that cannot serve its own commitments (impossible in a validated instance), or an internal
 /// inconsistency (a decoded route that is not a path, or that the schedule checker rejects).
 pub fn solve_arc(inst: &Instance, options: &ArcOptions) -> Result<ArcSolution, Error> {
     solve_timed(inst, options, &mut Phases::default())
 }
 
-/// The `--algo exact --set formulation=arc` matcher body.
-pub(crate) fn run(inst: &Instance, config: &ExactConfig) -> Result<MatchOutcome, Error> {
-    let mut phases = Phases::default();
-    let options =
-        ArcOptions { time_limit_s: config.time_limit_s, objective: ArcObjective::TwoPhase, max_arcs: config.max_arcs };
-    let sol = solve_timed(inst, &options, &mut phases)?;
-    let mut details = BTreeMap::new();
-    details.insert(
-        "exact".into(),
-        json!({
-            "formulation": "arc (BASELINES.md §3.3, Formulation B)",
-            "binaries": sol.binaries,
-            "rows": sol.rows,
-            "status": format!("{:?}", sol.status),
-            "proven_optimal": sol.status == IlpStatus::Optimal,
-            "served_optimum": sol.served_optimum,
-            "objective": "lexicographic: most pool requests served, then least total drive time",
-            "backend": ilp_backend(),
-            "mip_gap_requested": 0.0,
-        }),
-    );
-    Ok(MatchOutcome {
-        plans: sol.plans,
-        holding: Holding::Own,
-        timing: phases.timing(),
-        details,
-        rebalancing: Vec::new(),
-    })
+/// The `--algo exact --set formulation=arc` matcher body: the solution and the model's size.
+pub(crate) fn run(
+    inst: &Instance,
+    config: &ExactConfig,
+    phases: &mut Phases,
+) -> Result<(Solved, Option<(usize, usize)>), Error> {
+    let options = ArcOptions {
+        time_limit_s: config.time_limit_s,
+        objective: ArcObjective::TwoPhase,
+        functional: config.objective,
+        max_arcs: config.max_arcs,
+    };
+    let sol = solve_timed(inst, &options, phases)?;
+    let size = (sol.binaries > 0).then_some((sol.binaries, sol.rows));
+    let solved = Solved { plans: sol.plans, status: sol.status, cut: sol.cut, served_optimum: sol.served_optimum };
+    Ok((solved, size))
 }
 
 fn arc_error(msg: impl Into<String>) -> Error {
@@ -158,16 +162,53 @@ struct Built {
     served: Vec<usize>,
     /// `t_ij` of every `x` variable.
     drive: Vec<(usize, f64)>,
-    /// §3.3's `M`.
-    big_m: f64,
+    /// Every `E_k` and its vehicle's `T0_k` (relative to `now`).
+    ends: Vec<(usize, i64)>,
+    /// The safe weight `M` for drive time and for route duration.
+    big_m_drive: f64,
+    big_m_duration: f64,
+}
+
+/// One ILP solve within the time left before `deadline`.
+fn solve_phase(
+    m: &LinearModel,
+    deadline: Option<Instant>,
+    stage: Stage,
+    phases: &mut Phases,
+) -> Result<Result<IlpResult, Cut>, Error> {
+    let left = match time_left(deadline, stage) {
+        Ok(left) => left,
+        Err(cut) => return Ok(Err(cut)),
+    };
+    let opts = IlpOptions { time_limit_seconds: left, exact: true, mip_gap: None };
+    match phases.solution(|| solve_ilp(m, &opts)) {
+        Ok(r) if r.status == IlpStatus::Infeasible => {
+            Err(arc_error("infeasible: some vehicle cannot serve its onboard and assigned requests"))
+        }
+        Ok(r) if r.status == IlpStatus::Unbounded => Err(arc_error("internal error: the arc MILP is unbounded")),
+        Ok(r) => Ok(Ok(r)),
+        Err(e) => Ok(Err(Cut { limit: Limit::BackendError, stage, message: Some(e.to_string()) })),
+    }
 }
 
 fn solve_timed(inst: &Instance, options: &ArcOptions, phases: &mut Phases) -> Result<ArcSolution, Error> {
-    let built = phases.cost(|| build(inst, options.max_arcs))?;
-    let ilp = IlpOptions { time_limit_seconds: options.time_limit_s, exact: true, mip_gap: None };
-    let solve = |m: &LinearModel, phases: &mut Phases| {
-        phases.solution(|| solve_ilp(m, &ilp)).map_err(|e| arc_error(format!("ILP backend: {e}")))
+    let deadline = options.time_limit_s.map(|t| Instant::now() + Duration::from_secs_f64(t));
+    let status_quo = |cut: Cut, binaries: usize, rows: usize| ArcSolution {
+        status: ExactStatus::StatusQuo,
+        cut: Some(cut),
+        served_optimum: None,
+        served: 0,
+        drive: inst.vehicles().iter().map(|v| plan_costs(inst, v.id, &v.plan).map_or(0, |c| c.0)).sum(),
+        duration: inst.vehicles().iter().map(|v| plan_costs(inst, v.id, &v.plan).map_or(0, |c| c.1)).sum(),
+        plans: inst.vehicles().iter().map(|v| v.plan.clone()).collect(),
+        binaries,
+        rows,
     };
+    let Some(built) = phases.cost(|| build(inst, options.max_arcs))? else {
+        return Ok(status_quo(Cut::new(Limit::MaxArcs, Stage::Enumeration), 0, 0));
+    };
+    let rows = built.model.rows.len();
+    let binaries = built.model.vars.iter().filter(|s| s.integer).count();
     let n_vars = built.model.vars.len();
     let with_objective = |terms: &mut dyn Iterator<Item = (usize, f64)>| {
         let mut m = built.model.clone();
@@ -177,50 +218,82 @@ fn solve_timed(inst: &Instance, options: &ArcOptions, phases: &mut Phases) -> Re
         }
         m
     };
+    let functional: Vec<(usize, f64)> = match options.functional {
+        Objective::Drive => built.drive.clone(),
+        Objective::Duration => built.ends.iter().map(|&(v, _)| (v, 1.0)).collect(),
+    };
     let served_row: Vec<(usize, f64)> = built.served.iter().map(|&v| (v, 1.0)).collect();
-    let (status, values, served_optimum) = match options.objective {
+    let complete = |r: &IlpResult| r.values.len() == n_vars;
+    let (status, cut, values, served_optimum) = match options.objective {
         ArcObjective::TwoPhase => {
-            let r1 = solve(&with_objective(&mut served_row.iter().map(|&(v, _)| (v, -1.0))), phases)?;
+            let m1 = with_objective(&mut served_row.iter().map(|&(v, _)| (v, -1.0)));
+            let r1 = match solve_phase(&m1, deadline, Stage::ServedPhase, phases)? {
+                Ok(r) if complete(&r) => r,
+                Ok(_) => return Ok(status_quo(Cut::new(Limit::TimeLimit, Stage::ServedPhase), binaries, rows)),
+                Err(cut) => return Ok(status_quo(cut, binaries, rows)),
+            };
             if r1.status == IlpStatus::Optimal {
                 let n_star = (-r1.objective.unwrap_or(0.0)).round().max(0.0) as usize;
-                let mut m2 = with_objective(&mut built.drive.iter().copied());
+                let mut m2 = with_objective(&mut functional.iter().copied());
                 m2.add_row(served_row, Sense::Eq, n_star as f64);
-                let r2 = solve(&m2, phases)?;
-                // Phase 1's point is feasible for phase 2: keep it if phase 2 found nothing in time.
-                let values = if r2.values.is_empty() { r1.values } else { r2.values };
-                (r2.status, values, Some(n_star))
+                // Phase 1's point is feasible for phase 2: it is the incumbent if phase 2 finds none.
+                match solve_phase(&m2, deadline, Stage::CostPhase, phases)? {
+                    Ok(r) if r.status == IlpStatus::Optimal => (ExactStatus::Optimal, None, r.values, Some(n_star)),
+                    Ok(r) => {
+                        let values = if complete(&r) { r.values } else { r1.values };
+                        (
+                            ExactStatus::Feasible,
+                            Some(Cut::new(Limit::TimeLimit, Stage::CostPhase)),
+                            values,
+                            Some(n_star),
+                        )
+                    }
+                    Err(cut) => (ExactStatus::Feasible, Some(cut), r1.values, Some(n_star)),
+                }
             } else {
-                (r1.status, r1.values, None)
+                (ExactStatus::Feasible, Some(Cut::new(Limit::TimeLimit, Stage::ServedPhase)), r1.values, None)
             }
         }
         ArcObjective::BigM => {
-            let mut terms = built.drive.iter().copied().chain(built.served.iter().map(|&v| (v, -built.big_m)));
-            let r = solve(&with_objective(&mut terms), phases)?;
-            let n = built.served.iter().map(|&v| r.values.get(v).copied().unwrap_or(0.0)).sum::<f64>().round();
-            let optimum = (r.status == IlpStatus::Optimal).then_some(n.max(0.0) as usize);
-            (r.status, r.values, optimum)
+            let big_m = match options.functional {
+                Objective::Drive => built.big_m_drive,
+                Objective::Duration => built.big_m_duration,
+            };
+            let mut terms = functional.iter().copied().chain(built.served.iter().map(|&v| (v, -big_m)));
+            match solve_phase(&with_objective(&mut terms), deadline, Stage::ServedPhase, phases)? {
+                Ok(r) if complete(&r) => {
+                    let n = built.served.iter().map(|&v| r.values[v]).sum::<f64>().round().max(0.0) as usize;
+                    if r.status == IlpStatus::Optimal {
+                        (ExactStatus::Optimal, None, r.values, Some(n))
+                    } else {
+                        (ExactStatus::Feasible, Some(Cut::new(Limit::TimeLimit, Stage::ServedPhase)), r.values, None)
+                    }
+                }
+                Ok(_) => return Ok(status_quo(Cut::new(Limit::TimeLimit, Stage::ServedPhase), binaries, rows)),
+                Err(cut) => return Ok(status_quo(cut, binaries, rows)),
+            }
         }
     };
-    if status == IlpStatus::Infeasible {
-        return Err(arc_error("infeasible: some vehicle cannot serve its onboard and assigned requests (§3.1)"));
-    }
-    if values.len() != n_vars {
-        return Err(arc_error(format!("the ILP ended {status:?} without a solution")));
-    }
     let (plans, arc_drive) = decode(&built.blocks, &values)?;
-    let mut drive = 0;
+    let (mut drive, mut duration) = (0, 0);
     for (block, plan) in built.blocks.iter().zip(&plans) {
-        let schedule = check_plan(inst, block.vehicle, plan, Holding::Own).map_err(|v| {
-            arc_error(format!(
-                "internal error: {} decodes to an infeasible route ({})",
-                block.vehicle,
-                v.first().map(ToString::to_string).unwrap_or_default()
-            ))
+        let (d, u) = plan_costs(inst, block.vehicle, plan).map_err(|v| {
+            arc_error(format!("internal error: {} decodes to an infeasible route ({v})", block.vehicle))
         })?;
-        drive += schedule.drive_time;
+        drive += d;
+        duration += u;
     }
     if drive != arc_drive {
         return Err(arc_error(format!("internal error: the arcs drive {arc_drive} s, the checker {drive} s")));
+    }
+    if options.functional == Objective::Duration && status == ExactStatus::Optimal {
+        // Only at the optimum is each E_k pushed down to its route's end.
+        let milp: f64 = built.ends.iter().map(|&(v, t0)| values[v] - t0 as f64).sum();
+        if (milp - duration as f64).abs() > 1e-3 {
+            return Err(arc_error(format!(
+                "internal error: the MILP's durations sum to {milp} s, the checker's {duration} s"
+            )));
+        }
     }
     let served =
         plans.iter().flatten().filter(|s| s.kind == StopKind::Pickup && inst.holder(s.request).is_none()).count();
@@ -228,9 +301,14 @@ fn solve_timed(inst: &Instance, options: &ArcOptions, phases: &mut Phases) -> Re
     if served != z_served {
         return Err(arc_error(format!("internal error: z serves {z_served} requests, the routes {served}")));
     }
-    let rows = built.model.rows.len();
-    let binaries = built.model.vars.iter().filter(|s| s.integer).count();
-    Ok(ArcSolution { status, served_optimum, served, drive, plans, binaries, rows })
+    Ok(ArcSolution { status, cut, served_optimum, served, drive, duration, plans, binaries, rows })
+}
+
+/// `(drive time, route duration)` of `plan` by the schedule checker, or its first violation.
+fn plan_costs(inst: &Instance, v: VehicleId, plan: &[Stop]) -> Result<(Seconds, Seconds), String> {
+    check_plan(inst, v, plan, Holding::Own)
+        .map(|s| (s.drive_time, s.route_duration))
+        .map_err(|v| v.first().map(ToString::to_string).unwrap_or_default())
 }
 
 /// Follows `x` from `s_k` to `e_k` for each vehicle: the plans and their total `Σ t_ij x_ij`.
@@ -262,8 +340,9 @@ fn decode(blocks: &[Block], values: &[f64]) -> Result<(Vec<Vec<Stop>>, Seconds),
     Ok((plans, drive))
 }
 
-/// Formulation B without its objective. Times are shifted by `now` to keep the coefficients small.
-fn build(inst: &Instance, max_arcs: usize) -> Result<Built, Error> {
+/// Formulation B without its objective (`None` when it has more than `max_arcs` arcs). Times are
+/// shifted by `now` to keep the coefficients small.
+fn build(inst: &Instance, max_arcs: usize) -> Result<Option<Built>, Error> {
     let tt = inst.oracle();
     let now = inst.now();
     let eta = inst.dwell();
@@ -273,7 +352,8 @@ fn build(inst: &Instance, max_arcs: usize) -> Result<Built, Error> {
     let mut by_request: Vec<Vec<(usize, f64)>> = vec![Vec::new(); inst.pool().len()];
     let (mut blocks, mut served, mut drive) = (Vec::new(), Vec::new(), Vec::new());
     let mut n_arcs = 0usize;
-    let mut big_m = 1.0;
+    let (mut big_m_drive, mut big_m_duration) = (1.0, 1.0);
+    let mut ends = Vec::new();
     for veh in inst.vehicles() {
         let t0 = veh.anchor_time - now;
         let cap = i64::from(veh.capacity);
@@ -397,9 +477,9 @@ fn build(inst: &Instance, max_arcs: usize) -> Result<Built, Error> {
         }
         n_arcs += x.iter().flatten().flatten().count();
         if n_arcs > max_arcs {
-            return Err(arc_error(format!("more than {max_arcs} arcs: the instance is too large for the arc MILP")));
+            return Ok(None);
         }
-        big_m += ((n + 1) as f64) * max_t as f64;
+        big_m_drive += ((n + 1) as f64) * max_t as f64;
 
         // Variables B^k_i ∈ [a_i, b_i], Q^k_i ∈ [max(0, q_i), min(C_k, C_k + q_i)], U^k_i ∈ [1, |N_k|].
         let b_var: Vec<usize> =
@@ -410,7 +490,19 @@ fn build(inst: &Instance, max_arcs: usize) -> Result<Built, Error> {
             .collect();
         let u_var: Vec<usize> = nodes.iter().map(|_| model.add_var(VarSpec::continuous(1.0, n as f64), 0.0)).collect();
         let (bv, qv, uv) = (|i: usize| b_var[i - 1], |i: usize| q_var[i - 1], |i: usize| u_var[i - 1]);
+        // E_k ∈ [T0_k, max(T0_k, max_i b_i + η)]: the end of the route (departure from its last stop).
+        let e_max = nodes.iter().map(|nd| nd.b + eta).max().unwrap_or(t0).max(t0);
+        let e_var = model.add_var(VarSpec::continuous(t0 as f64, e_max as f64), 0.0);
+        ends.push((e_var, t0));
+        big_m_duration += (e_max - t0) as f64;
         let block = Block { vehicle: veh.id, nodes: nodes.clone(), x, z };
+        // E_k ≥ B_i + η − M_i (1 − x_{i e_k}), M_i = max(0, b_i + η − T0_k): the end follows the last stop.
+        for i in 1..=n {
+            if let Some((x_ie, _)) = block.x[i][end] {
+                let m = (node(i).b + eta - t0).max(0) as f64;
+                model.add_row(vec![(e_var, 1.0), (bv(i), -1.0), (x_ie, -m)], Sense::Ge, eta as f64 - m);
+            }
+        }
         // The visit indicator w_i of node i: 1 for own nodes, z^k_r for pool request r.
         let served_by = |i: usize| -> Option<usize> { (i > n_own).then(|| block.z[(i - n_own - 1) / 2].1) };
         let len = n as f64;
@@ -494,5 +586,5 @@ fn build(inst: &Instance, max_arcs: usize) -> Result<Built, Error> {
     for row in by_request.into_iter().filter(|r| r.len() > 1) {
         model.add_row(row, Sense::Le, 1.0);
     }
-    Ok(Built { model, blocks, served, drive, big_m })
+    Ok(Some(Built { model, blocks, served, drive, ends, big_m_drive, big_m_duration }))
 }

@@ -87,6 +87,8 @@ fn least_duration(inst: &Instance, v: usize, set: &[RequestId]) -> Option<Second
 fn brute_force_duration(inst: &Instance) -> (usize, Seconds) {
     let (pool, k) = (inst.pool(), inst.vehicles().len());
     let mut best = (0usize, Seconds::MAX);
+    // Each (vehicle, set) recurs across maps: enumerate its orders once.
+    let mut memo: std::collections::HashMap<(usize, Vec<RequestId>), Option<Seconds>> = Default::default();
     for code in 0..(k + 1).pow(pool.len() as u32) {
         let mut sets = vec![Vec::new(); k];
         let (mut c, mut served) = (code, 0);
@@ -97,7 +99,9 @@ fn brute_force_duration(inst: &Instance) -> (usize, Seconds) {
             }
             c /= k + 1;
         }
-        let total: Option<Seconds> = (0..k).map(|v| least_duration(inst, v, &sets[v])).sum();
+        let total: Option<Seconds> = (0..k)
+            .map(|v| *memo.entry((v, sets[v].clone())).or_insert_with(|| least_duration(inst, v, &sets[v])))
+            .sum();
         if let Some(d) = total {
             if served > best.0 || (served == best.0 && d < best.1) {
                 best = (served, d);

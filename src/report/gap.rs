@@ -203,7 +203,11 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
     for a in &c.algorithms {
         alg.push(vec![
             a.label.clone(),
-            format!("`--algo {} {}`", a.algo, a.set.iter().map(|x| format!("--set {x}")).collect::<Vec<_>>().join(" ")),
+            std::iter::once(format!("`--algo {}", a.algo))
+                .chain(a.set.iter().map(|x| format!("--set {x}")))
+                .collect::<Vec<_>>()
+                .join(" ")
+                + "`",
             a.optimises.clone(),
         ]);
     }

@@ -51,6 +51,9 @@ pub struct Family {
     pub enroute: f64,
     /// Whether the exact optimum is attempted (else only the LP bound).
     pub exact: bool,
+    /// Whether the committed-reassignable optimum is attempted too (else its LP bound): off where it
+    /// is known not to finish in reasonable time, since the study has no wall-clock limit.
+    pub exact_reassignable: bool,
 }
 
 /// One algorithm of the study: its label, `ridematch solve` arguments, and the functional it optimises.
@@ -92,8 +95,8 @@ pub fn default_algorithms() -> Vec<Algorithm> {
 }
 
 /// The default families: a size sweep at capacity 4, f = 5 min, uniform demand and half the fleet
-/// en route (exact up to 20 × 60, LP bound beyond: 30 × 90 already takes microlp over a minute), and
-/// one-factor variations at 6 × 12.
+/// en route (exact up to 20 × 60, the committed-reassignable optimum up to 10 × 30, LP bound beyond:
+/// 30 × 90 already takes microlp over a minute), and one-factor variations at 6 × 12.
 pub fn default_families() -> Vec<Family> {
     let base = |name: String, factor: &str, vehicles, requests| Family {
         name,
@@ -105,13 +108,21 @@ pub fn default_families() -> Vec<Family> {
         demand: Demand::Uniform,
         enroute: 0.5,
         exact: true,
+        exact_reassignable: true,
     };
-    let mut out: Vec<Family> = [(2, 4), (3, 6), (4, 8), (6, 12), (8, 20), (10, 30), (20, 60)]
+    let mut out: Vec<Family> = [(2, 4), (3, 6), (4, 8), (6, 12), (8, 20), (10, 30)]
         .into_iter()
         .map(|(v, r)| base(format!("size {v}x{r}"), "size", v, r))
         .collect();
+    // The committed-reassignable optimum at 20 × 60 takes microlp from 21 s to minutes per instance:
+    // its LP bound instead.
+    out.push(Family { exact_reassignable: false, ..base("size 20x60".into(), "size", 20, 60) });
     for (v, r) in [(30, 90), (40, 120)] {
-        out.push(Family { exact: false, ..base(format!("size {v}x{r} (LP bound)"), "size", v, r) });
+        out.push(Family {
+            exact: false,
+            exact_reassignable: false,
+            ..base(format!("size {v}x{r} (LP bound)"), "size", v, r)
+        });
     }
     for cap in [2, 6, 10] {
         out.push(Family { capacity: cap, ..base(format!("capacity {cap}"), "capacity", 6, 12) });
@@ -322,8 +333,11 @@ pub fn run_with(cfg: &GapConfig, progress: &mut dyn FnMut(Progress<'_>)) -> Resu
             let inst = generate_batch("downtown", &oracle, sampler, &batch).map_err(where_)?;
             let reference = reference_for(&inst, fam.exact, false, cfg).map_err(where_)?;
             let committed = inst.vehicles().iter().any(|v| !v.assigned.is_empty());
-            let reference_reassignable =
-                if committed { Some(reference_for(&inst, fam.exact, true, cfg).map_err(where_)?) } else { None };
+            let reference_reassignable = if committed {
+                Some(reference_for(&inst, fam.exact_reassignable, true, cfg).map_err(where_)?)
+            } else {
+                None
+            };
             let mut outcomes = Vec::new();
             for (label, m) in &matchers {
                 let sol = solve(m.as_ref(), &inst).map_err(where_)?;

@@ -160,6 +160,17 @@ impl Error {
         Error::Internal { context: context.into(), msg: msg.into() }
     }
 
+    /// The same error said within `context` (a study's family and seed, say), keeping its kind and so
+    /// its exit code.
+    pub fn within(self, context: impl Into<String>) -> Self {
+        let context = context.into();
+        match self {
+            Error::Solver { context: c, msg } => Error::Solver { context: format!("{context}: {c}"), msg },
+            Error::Internal { context: c, msg } => Error::Internal { context: format!("{context}: {c}"), msg },
+            e => Error::invalid(context, e.to_string()),
+        }
+    }
+
     /// An [`Error::Invalid`].
     pub fn invalid(field: impl Into<String>, msg: impl Into<String>) -> Self {
         Error::Invalid { field: field.into(), msg: msg.into() }
@@ -180,5 +191,21 @@ impl Error {
             1 => Err(problems.pop().expect("one problem")),
             _ => Err(Error::Many(problems)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn within_keeps_the_kind() {
+        let solver = Error::solver("--algo exact", "singular matrix").within("gap study, seed 3");
+        assert!(matches!(solver, Error::Solver { .. }));
+        assert_eq!(solver.to_string(), "gap study, seed 3: --algo exact: solver failure: singular matrix");
+        let internal = Error::internal("--algo gmomatch", "infeasible plan").within("gap study");
+        assert!(matches!(internal, Error::Internal { .. }));
+        let invalid = Error::invalid("--capacity", "must be at least 1").within("gap study");
+        assert_eq!(invalid.to_string(), "gap study: --capacity: must be at least 1");
     }
 }

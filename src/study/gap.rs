@@ -83,14 +83,10 @@ pub fn default_algorithms() -> Vec<Algorithm> {
         a("gmomatch merge_weight=savings", "gmomatch", &["merge_weight=savings"], "route duration (cost=total)"),
         a("simonetto preset=paper", "simonetto", &["preset=paper"], "route duration (paper preset)"),
         a("simonetto", "simonetto", &[], "passenger delay"),
-        // A trip cap instead of the RTV time budget, so that the study is deterministic (as long as the
-        // ILP time limit does not stop it; the records say when it did).
-        a(
-            "alonso-mora",
-            "alonso-mora",
-            &["rtv_time_budget_s=unlimited", "max_trips_per_vehicle=2000", "ilp_time_limit_s=10", "rebalancing=off"],
-            "passenger delay (default cost)",
-        ),
+        // Work limits instead of wall-clock ones (2,000 trips per vehicle, 50,000 branch-and-bound nodes,
+        // at most 300 trips per backend ILP), so that the study is deterministic; the records say when a
+        // limit cut.
+        a("alonso-mora", "alonso-mora", &["preset=deterministic", "rebalancing=off"], "passenger delay (default cost)"),
     ]
 }
 
@@ -315,8 +311,7 @@ pub fn run_with(cfg: &GapConfig, progress: &mut dyn FnMut(Progress<'_>)) -> Resu
         for k in 0..cfg.instances {
             progress(Progress { done: records.len(), total, family: &fam.name });
             let seed = cfg.seed + 1000 * j as u64 + k as u64;
-            let where_ =
-                |e: Error| Error::invalid(format!("gap study, family '{}', seed {seed}", fam.name), e.to_string());
+            let where_ = |e: Error| e.within(format!("gap study, family '{}', seed {seed}", fam.name));
             let batch = BatchConfig {
                 vehicles: fam.vehicles,
                 requests: fam.requests,
@@ -439,11 +434,21 @@ fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConf
             group: Some(c.vehicle.index()),
         })
         .collect();
-    let lp = set_packing_model(open.len(), &packing, true)
-        .and_then(|m| solve_lp_clarabel(&m, None))
-        .map_err(|e| Error::invalid("gap study LP bound", e.to_string()))?;
+    // A backend that cannot run or stops short leaves this instance without a reference (a status
+    // in its record), never the study without its report.
+    let lp = match set_packing_model(open.len(), &packing, true).and_then(|m| solve_lp_clarabel(&m, None)) {
+        Ok(lp) => lp,
+        Err(e) => return Ok(none(format!("none: {note}LP failed: {e}"), columns.len(), cut)),
+    };
     if lp.status != LpStatus::Optimal {
-        return Ok(none(format!("none: {note}LP {:?}", lp.status).to_lowercase(), columns.len(), cut));
+        let status = match lp.status {
+            LpStatus::Optimal => "optimal",
+            LpStatus::Infeasible => "infeasible",
+            LpStatus::Unbounded => "unbounded",
+            LpStatus::TimeLimit => "time limit",
+            LpStatus::NotConverged => "not converged",
+        };
+        return Ok(none(format!("none: {note}LP {status}"), columns.len(), cut));
     }
     Ok(Reference {
         kind: format!("{note}lp bound"),

@@ -114,8 +114,9 @@ pub(crate) fn run(
     Ok((solved, size))
 }
 
+/// A check of the arc MILP's answer failed: a bug (exit code 4), not bad input.
 fn arc_error(msg: impl Into<String>) -> Error {
-    Error::invalid("--algo exact --set formulation=arc", msg)
+    Error::internal("--algo exact --set formulation=arc", msg)
 }
 
 /// A request node of `N_k`: a stop, where it is, its window `[a_i, b_i]` (seconds after `now`) and load

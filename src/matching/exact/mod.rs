@@ -364,8 +364,8 @@ impl Matcher for Exact {
             backend: ilp_backend().into(),
             mip_gap_requested: 0.0,
         };
-        let value = serde_json::to_value(&details)
-            .map_err(|e| Error::invalid("--algo exact", format!("internal error: details: {e}")))?;
+        let value =
+            serde_json::to_value(&details).map_err(|e| Error::internal("--algo exact", format!("details: {e}")))?;
         let mut out = BTreeMap::new();
         out.insert("exact".to_string(), value);
         Ok(MatchOutcome {

@@ -331,9 +331,10 @@ fn huge_float_flags_give_short_messages() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("gap");
-    let (code, stderr) = fails(&["gap", "--quick", "--exact-time-limit", "1e308", "--out", out.to_str().unwrap()]);
+    // The gap study's limits are work limits (whole numbers with a range) since it became deterministic.
+    let (code, stderr) = fails(&["gap", "--quick", "--max-columns", "0", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert_mentions(&stderr, &["--exact-time-limit: 1e308 must be a positive number of seconds, at most 86400"]);
+    assert_mentions(&stderr, &["--max-columns: must be from 1 to"]);
     assert!(!out.exists());
 }
 

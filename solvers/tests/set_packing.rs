@@ -1,14 +1,15 @@
 //! `set_packing` against brute force on small random problems: the solve (lexicographic and
 //! penalised, negative costs, must items, every fixing mode, node and column limits), the safe
 //! penalty, the Lagrangian bound for any multipliers, reduced-cost fixing keeping every better
-//! selection, and the LP relaxation's lower bound.
+//! selection, the LP relaxation's lower bound, and the backend ILP's phases (one first phase shared by
+//! several cost functions).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use ridematch_solvers::lp::LpStatus;
+use ridematch_solvers::lp::{IlpStatus, LpStatus};
 use ridematch_solvers::set_packing::{
-    kept_columns, lagrangian_bound, lagrangian_value, lp_relaxation, pack, parts, safe_penalty, solve, value, Bound,
-    Column, Fixing, Limits, Objective, Part, SetPacking,
+    backend_ilp, backend_phase, backend_second_phase, kept_columns, lagrangian_bound, lagrangian_value, lp_relaxation,
+    pack, parts, safe_penalty, solve, value, Bound, Column, Fixing, Limits, Objective, Part, SetPacking, Weights,
 };
 
 /// A random problem: up to 3 groups, 5 items and 10 columns, costs in `lo..hi`; some must items, each
@@ -214,4 +215,34 @@ fn malformed_problems_are_refused() {
     let must = SetPacking { groups: 1, must: vec![true], columns: vec![Column { group: 0, items: vec![0], cost: 0 }] };
     assert!(solve(&must, Objective::Lexicographic, &[], &Limits::default()).is_err(), "the start misses a must item");
     assert!(solve(&must, Objective::Penalty(0), &[0], &Limits::default()).is_err());
+}
+
+/// The backend ILP's phases one by one: a first phase on zero costs, then a second phase per cost
+/// function (the problem's costs and their negation), each the brute-force lexicographic optimum of its
+/// costs and proven, as [`backend_ilp`] is.
+#[test]
+fn backend_phases_share_one_first_phase() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    for _ in 0..300 {
+        let p = problem(&mut rng, -30, 30);
+        let part = whole(&p);
+        let mut zero = p.clone();
+        zero.columns.iter_mut().for_each(|c| c.cost = 0);
+        let first = backend_phase(&zero, &part, Weights::Count, None).unwrap();
+        assert_eq!(first.status, IlpStatus::Optimal);
+        let first = first.chosen.expect("a valid selection");
+        let mut negated = p.clone();
+        negated.columns.iter_mut().for_each(|c| c.cost = -c.cost);
+        for q in [&p, &negated] {
+            let (covered, cost, _) = brute(q, Objective::Lexicographic);
+            let second = backend_second_phase(q, &part, &first, None).unwrap();
+            assert_eq!(second.status, IlpStatus::Optimal, "{q:?}");
+            let chosen = second.chosen.expect("kept: as many items, no more cost");
+            let got = (chosen.iter().map(|&k| q.columns[k].items.len()).sum::<usize>(), value(q, &part, &chosen, 0));
+            assert_eq!(got, (covered, cost), "{q:?}");
+            let both = backend_ilp(q, &part, Objective::Lexicographic, None).unwrap();
+            assert_eq!(both.status, IlpStatus::Optimal);
+            assert_eq!(value(q, &part, &both.chosen.unwrap(), 0), cost, "{q:?}");
+        }
+    }
 }

@@ -15,7 +15,8 @@ use crate::model::{Instance, Seconds, Solution, Stop};
 use crate::network::{downtown, TravelTimes};
 use crate::routing::{check_plan, Holding};
 use crate::Error;
-use ridematch_solvers::lp::{ilp_backend, set_packing_model, solve_lp_clarabel, LpStatus, PackingColumn};
+use ridematch_solvers::lp::{ilp_backend, LpStatus};
+use ridematch_solvers::set_packing as sp;
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
@@ -372,8 +373,8 @@ pub fn drive_time(inst: &Instance, sol: &Solution) -> Seconds {
 
 /// The proven optimum of both functionals (with `exact`; one enumeration, one first phase and a second
 /// phase per functional), else the LP bound on served requests; with `reassignable`, of the
-/// committed-reassignable variant (whose LP bound relaxes "assigned exactly once" to "at most once",
-/// still an upper bound). Work limits only: the result does not depend on the machine.
+/// committed-reassignable variant. The LP bound is the relaxation of the exact solver's set-packing
+/// problem ([`set_packing::packing`]). Work limits only: the result does not depend on the machine.
 fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConfig) -> Result<Reference, Error> {
     let start = Instant::now();
     let mut cut = None;
@@ -425,19 +426,13 @@ fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConf
     }
     let columns = e.columns;
     let open = open_requests(inst, reassignable);
-    let row: std::collections::BTreeMap<_, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
-    let packing: Vec<PackingColumn> = columns
-        .iter()
-        .map(|c| PackingColumn {
-            elements: c.set.iter().map(|r| row[r]).collect(),
-            cost: -(c.served as f64),
-            group: Some(c.vehicle.index()),
-        })
-        .collect();
+    // The exact solver's problem with zero costs: the LP minimises the pool requests left unserved.
+    let problem = set_packing::packing(inst, &columns, &open, None);
+    let pool = problem.must.iter().filter(|&&m| !m).count();
     // A backend that cannot run or stops short leaves this instance without a reference (a status
     // in its record), never the study without its report.
-    let lp = match set_packing_model(open.len(), &packing, true).and_then(|m| solve_lp_clarabel(&m, None)) {
-        Ok(lp) => lp,
+    let lp = match sp::lp_relaxation(&problem, sp::Objective::Penalty(1), None) {
+        Ok((lp, _)) => lp,
         Err(e) => return Ok(none(format!("none: {note}LP failed: {e}"), columns.len(), cut)),
     };
     if lp.status != LpStatus::Optimal {
@@ -453,7 +448,7 @@ fn reference_for(inst: &Instance, exact: bool, reassignable: bool, cfg: &GapConf
     Ok(Reference {
         kind: format!("{note}lp bound"),
         // The LP maximum, less a tolerance, rounded down: an upper bound on the served optimum.
-        served: Some((-lp.objective + 1e-6).floor().max(0.0) as usize),
+        served: Some((pool as f64 - lp.objective + 1e-6).floor().max(0.0) as usize),
         duration_s: None,
         drive_s: None,
         proven: false,

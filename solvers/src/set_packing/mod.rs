@@ -12,7 +12,8 @@
 //! columns). Tools, each usable alone: [`parts`] and [`components`] (petgraph's `UnionFind`),
 //! [`safe_penalty`] (a penalty under which the penalised optimum is the lexicographic one, negative
 //! costs included), [`model`] (the ILP or LP of a part), [`backend_ilp`] (the part's ILP through
-//! [`crate::lp::solve_ilp`], in two phases for the lexicographic objective), [`lp_relaxation`], the
+//! [`crate::lp::solve_ilp`], in two phases for the lexicographic objective, each also usable alone:
+//! [`backend_phase`], [`backend_second_phase`]), [`lp_relaxation`], the
 //! Lagrangian bound and reduced-cost fixing ([`lagrangian_bound`], [`lagrangian_value`],
 //! [`kept_columns`]), the LP rounding and branch and bound ([`round_lp`], [`branch_and_bound`]), and
 //! [`solve`], which puts them together under deterministic work limits and optional wall-clock limits.
@@ -167,6 +168,18 @@ pub fn penalty(p: &SetPacking, part: &Part, objective: Objective) -> i64 {
     }
 }
 
+/// The whole problem as one part (not split into independent parts): every group with a column, every
+/// item, every column.
+pub fn whole(p: &SetPacking) -> Part {
+    let mut has_column = vec![false; p.groups];
+    p.columns.iter().for_each(|c| has_column[c.group] = true);
+    Part {
+        groups: (0..p.groups).filter(|&g| has_column[g]).collect(),
+        items: (0..p.items()).collect(),
+        columns: (0..p.columns.len()).collect(),
+    }
+}
+
 /// Items covered and total cost of `chosen`.
 pub fn totals(p: &SetPacking, chosen: &[usize]) -> (usize, i64) {
     chosen.iter().fold((0, 0), |(s, c), &k| (s + p.columns[k].items.len(), c + p.columns[k].cost))
@@ -280,11 +293,52 @@ pub struct BackendResult {
     pub status: IlpStatus,
 }
 
+/// One backend ILP of a part, as the backend ended it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Phase {
+    /// A selection, when the backend returned one that rounds to a valid selection (for
+    /// [`backend_second_phase`]: one that also keeps the first phase's count and costs no more).
+    pub chosen: Option<Vec<usize>>,
+    /// The backend's status.
+    pub status: IlpStatus,
+}
+
+/// The ILP of `part` with `weights` through [`solve_ilp`] (MIP gap 0, `time_limit_s`): one phase of
+/// [`backend_ilp`] (`Weights::Count` is the lexicographic objective's first phase).
+///
+/// # Errors
+/// A failure of the backend (not a limit: that is a status).
+pub fn backend_phase(p: &SetPacking, part: &Part, weights: Weights, time_limit_s: Option<f64>) -> Result<Phase> {
+    let m = model(p, part, weights, VarSpec::binary());
+    let res = solve_ilp(&m, &IlpOptions { time_limit_seconds: time_limit_s, exact: true, mip_gap: None })?;
+    if res.values.is_empty() {
+        return Ok(Phase { chosen: None, status: res.status });
+    }
+    let chosen: Vec<usize> = part.columns.iter().zip(&res.values).filter(|(_, &x)| x > 0.5).map(|(&k, _)| k).collect();
+    Ok(Phase { chosen: is_selection(p, &part.items, &chosen).then_some(chosen), status: res.status })
+}
+
+/// The lexicographic objective's second phase after `first` (a selection of `part` covering the most
+/// items): the least cost with no more items uncovered than `first` leaves. Its selection is kept only
+/// when it covers as many items as `first` and costs no more; the caller falls back to `first` otherwise.
+/// `p` may differ from the problem `first` was found on in its costs only (the first phase does not
+/// read them), so one first phase serves several cost functions.
+///
+/// # Errors
+/// A failure of the backend (not a limit: that is a status).
+pub fn backend_second_phase(p: &SetPacking, part: &Part, first: &[usize], time_limit_s: Option<f64>) -> Result<Phase> {
+    let uncovered = part.items.len() - totals(p, first).0;
+    let second = backend_phase(p, part, Weights::CostWithin(uncovered), time_limit_s)?;
+    let keeps = |x: &Vec<usize>| totals(p, x).0 == totals(p, first).0 && totals(p, x).1 <= totals(p, first).1;
+    Ok(Phase { chosen: second.chosen.filter(keeps), status: second.status })
+}
+
 /// The ILP of `part` through [`solve_ilp`] (MIP gap 0, `time_limit_s` for all phases together). The
-/// lexicographic objective is solved in two phases, first the fewest items uncovered, then the least
-/// cost with no more uncovered, so that no coefficient is larger than the costs themselves (a single
-/// model with [`safe_penalty`] has coefficients that grow with the number of groups, and at about `10^9`
-/// a backend's tolerances no longer separate one unit of cost).
+/// lexicographic objective is solved in two phases ([`backend_phase`] with `Weights::Count`, then
+/// [`backend_second_phase`]), first the fewest items uncovered, then the least cost with no more
+/// uncovered, so that no coefficient is larger than the costs themselves (a single model with
+/// [`safe_penalty`] has coefficients that grow with the number of groups, and at about `10^9` a
+/// backend's tolerances no longer separate one unit of cost).
 ///
 /// # Errors
 /// A failure of the backend (not a limit: that is a status).
@@ -296,34 +350,20 @@ pub fn backend_ilp(
 ) -> Result<BackendResult> {
     let started = std::time::Instant::now();
     let left = || time_limit_s.map(|t| (t - started.elapsed().as_secs_f64()).max(0.0));
-    let run = |weights: Weights, limit: Option<f64>| -> Result<(Option<Vec<usize>>, IlpStatus)> {
-        let m = model(p, part, weights, VarSpec::binary());
-        let res = solve_ilp(&m, &IlpOptions { time_limit_seconds: limit, exact: true, mip_gap: None })?;
-        if res.values.is_empty() {
-            return Ok((None, res.status));
-        }
-        let chosen: Vec<usize> =
-            part.columns.iter().zip(&res.values).filter(|(_, &x)| x > 0.5).map(|(&k, _)| k).collect();
-        Ok((is_selection(p, &part.items, &chosen).then_some(chosen), res.status))
-    };
     match objective {
         Objective::Penalty(c) => {
-            let (chosen, status) = run(Weights::Penalised(c), time_limit_s)?;
+            let Phase { chosen, status } = backend_phase(p, part, Weights::Penalised(c), time_limit_s)?;
             Ok(BackendResult { chosen, status })
         }
         Objective::Lexicographic => {
-            let (first, status) = run(Weights::Count, time_limit_s)?;
-            let first = match first {
+            let Phase { chosen, status } = backend_phase(p, part, Weights::Count, time_limit_s)?;
+            let first = match chosen {
                 Some(x) if status == IlpStatus::Optimal => x,
                 other => return Ok(BackendResult { chosen: other, status }),
             };
-            let uncovered = part.items.len() - totals(p, &first).0;
-            let (second, status) = run(Weights::CostWithin(uncovered), left())?;
-            // The second phase keeps the first's count; its solution is used only if it does.
-            let second = second.filter(|x| totals(p, x).0 == totals(p, &first).0);
-            let better = second.filter(|x| totals(p, x).1 <= totals(p, &first).1);
-            let status = if better.is_some() { status } else { IlpStatus::TimeLimit };
-            Ok(BackendResult { chosen: Some(better.unwrap_or(first)), status })
+            let second = backend_second_phase(p, part, &first, left())?;
+            let status = if second.chosen.is_some() { second.status } else { IlpStatus::TimeLimit };
+            Ok(BackendResult { chosen: Some(second.chosen.unwrap_or(first)), status })
         }
     }
 }
@@ -336,13 +376,7 @@ pub fn backend_ilp(
 /// # Errors
 /// A model clarabel cannot take (non-finite data).
 pub fn lp_relaxation(p: &SetPacking, objective: Objective, time_limit_s: Option<f64>) -> Result<(LpResult, Part)> {
-    let mut has_column = vec![false; p.groups];
-    p.columns.iter().for_each(|c| has_column[c.group] = true);
-    let whole = Part {
-        groups: (0..p.groups).filter(|&g| has_column[g]).collect(),
-        items: (0..p.items()).collect(),
-        columns: (0..p.columns.len()).collect(),
-    };
+    let whole = whole(p);
     let lp = match objective {
         Objective::Penalty(c) => {
             solve_lp_clarabel(&model(p, &whole, Weights::Penalised(c), VarSpec::non_negative()), time_limit_s)?

@@ -1,7 +1,7 @@
 //! Formulation A of the exact batch problem: set packing over every feasible request set per vehicle,
-//! each priced by its optimal route (exhaustive search, [`best_route_within`]), solved as an ILP in two
-//! phases (most pool requests served, then the least total of the functional) with a relative MIP gap
-//! of 0. A column carries one optimal route per functional asked for, so that one enumeration and one
+//! each priced by its optimal route (exhaustive search, [`best_route_within`]), packed by the generic
+//! set-packing module's backend ILP ([`packing`] builds its problem) in two phases (most pool requests
+//! served, then the least total of the functional) with a relative MIP gap of 0. A column carries one optimal route per functional asked for, so that one enumeration and one
 //! first phase serve both objectives.
 
 use super::{ilp_cut, status_quo, time_left, Cut, ExactConfig, ExactStatus, Limit, Objective, Solved, Stage};
@@ -9,7 +9,8 @@ use crate::matching::Phases;
 use crate::model::{Instance, RequestId, Seconds, Stop, VehicleId};
 use crate::routing::{best_route_within, BudgetExhausted, SearchBudget};
 use crate::Error;
-use ridematch_solvers::lp::{solve_ilp, IlpOptions, IlpResult, IlpStatus, LinearModel, Sense, VarSpec};
+use ridematch_solvers::lp::IlpStatus;
+use ridematch_solvers::set_packing::{self as sp, Phase, SetPacking, Weights};
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::Instant;
 
@@ -209,59 +210,44 @@ pub fn enumerate_columns_with(
     done(columns, None, &budget)
 }
 
-/// The two-phase ILP over `columns`: phase 1 (`phase2 = None`) maximises pool requests served, phase 2
-/// minimises the total of `objective` at `n` served. Rows: one per vehicle (exactly one column), one per
-/// pool request (at most once) and, with reassignment, one per assigned request (exactly once).
-fn model(inst: &Instance, columns: &[Column], open: &[RequestId], phase2: Option<(Objective, usize)>) -> LinearModel {
-    let row_of: BTreeMap<RequestId, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
-    let mut m = LinearModel::default();
-    for c in columns {
-        let cost = match phase2 {
-            None => -(c.served as f64),
-            Some((o, _)) => c.cost(o) as f64,
-        };
-        m.add_var(VarSpec::binary(), cost);
-    }
-    let mut per_vehicle: Vec<Vec<(usize, f64)>> = vec![Vec::new(); inst.vehicles().len()];
-    let mut per_request: Vec<Vec<(usize, f64)>> = vec![Vec::new(); open.len()];
-    for (j, c) in columns.iter().enumerate() {
-        per_vehicle[c.vehicle.index()].push((j, 1.0));
-        for r in &c.set {
-            per_request[row_of[r]].push((j, 1.0));
-        }
-    }
-    for row in per_vehicle {
-        m.add_row(row, Sense::Eq, 1.0);
-    }
-    for (&r, row) in open.iter().zip(per_request) {
-        if inst.holder(r).is_some() {
-            m.add_row(row, Sense::Eq, 1.0);
-        } else if !row.is_empty() {
-            m.add_row(row, Sense::Le, 1.0);
-        }
-    }
-    if let Some((_, n)) = phase2 {
-        let served: Vec<(usize, f64)> = columns.iter().enumerate().map(|(j, c)| (j, c.served as f64)).collect();
-        m.add_row(served, Sense::Eq, n as f64);
-    }
-    m
+/// The set-packing problem over `columns`: groups are the vehicles; items are the `open` requests (in
+/// that order; assigned ones, open only with reassignment, must be served) and then one must item per
+/// vehicle that each of its columns covers, so that every vehicle takes exactly one column (possibly the
+/// empty one). Costs are `objective`'s, or 0 without one (the first phase does not read them). The
+/// items covered are then the pool requests served plus a constant.
+pub fn packing(inst: &Instance, columns: &[Column], open: &[RequestId], objective: Option<Objective>) -> SetPacking {
+    let item: BTreeMap<RequestId, usize> = open.iter().enumerate().map(|(i, &r)| (r, i)).collect();
+    let mut must: Vec<bool> = open.iter().map(|&r| inst.holder(r).is_some()).collect();
+    must.extend(inst.vehicles().iter().map(|_| true));
+    let columns = columns
+        .iter()
+        .map(|c| {
+            let mut items: Vec<usize> = c.set.iter().map(|r| item[r]).collect();
+            items.sort_unstable();
+            items.push(open.len() + c.vehicle.index());
+            sp::Column { group: c.vehicle.index(), items, cost: objective.map_or(0, |o| c.cost(o)) }
+        })
+        .collect();
+    SetPacking { groups: inst.vehicles().len(), must, columns }
 }
 
-/// One ILP solve within the time left before `deadline`; a backend error or an unexpected status is a
-/// cut (the caller falls back).
+/// One backend phase within the time left before `deadline`; a backend error or an infeasible or
+/// unbounded ILP is a cut (the caller falls back).
 fn solve_phase(
-    m: &LinearModel,
     deadline: Option<Instant>,
     stage: Stage,
     phases: &mut Phases,
-) -> Result<IlpResult, Cut> {
+    run: impl FnOnce(Option<f64>) -> ridematch_solvers::Result<Phase>,
+) -> Result<Phase, Cut> {
     let left = time_left(deadline, stage)?;
-    let opts = IlpOptions { time_limit_seconds: left, exact: true, mip_gap: None };
     let backend = |msg: String| Cut { limit: Limit::BackendError, stage, message: Some(msg) };
-    let r = phases.solution(|| solve_ilp(m, &opts)).map_err(|e| backend(e.to_string()))?;
+    let r = phases.solution(|| run(left)).map_err(|e| backend(e.to_string()))?;
     match r.status {
         IlpStatus::Infeasible | IlpStatus::Unbounded => {
             Err(backend(format!("the ILP ended {} (a feasible packing exists)", status_name(r.status))))
+        }
+        IlpStatus::Optimal if r.chosen.is_none() => {
+            Err(backend("the ILP's optimum does not round to a valid packing".to_string()))
         }
         _ => Ok(r),
     }
@@ -278,19 +264,18 @@ fn status_name(s: IlpStatus) -> &'static str {
     }
 }
 
-/// The plans of the columns chosen by `values`, priced for `objective`.
-fn plans(inst: &Instance, columns: &[Column], values: &[f64], objective: Objective) -> Vec<Vec<Stop>> {
+/// The plans of the columns `chosen`, priced for `objective`.
+fn plans(inst: &Instance, columns: &[Column], chosen: &[usize], objective: Objective) -> Vec<Vec<Stop>> {
     let mut plans: Vec<Vec<Stop>> = inst.vehicles().iter().map(|v| v.plan.clone()).collect();
-    for (c, &x) in columns.iter().zip(values) {
-        if x > 0.5 {
-            plans[c.vehicle.index()] = c.route(objective).plan.clone();
-        }
+    for c in chosen.iter().map(|&k| &columns[k]) {
+        plans[c.vehicle.index()] = c.route(objective).plan.clone();
     }
     plans
 }
 
 /// Formulation A for each of `objectives` (one enumeration and one first phase shared), within the
-/// limits of `cfg`; also returns the columns enumerated and the search nodes spent.
+/// limits of `cfg`, through the generic set-packing module ([`packing`], its backend ILP in two phases
+/// at MIP gap 0); also returns the columns enumerated and the search nodes spent.
 pub(crate) fn solve(
     inst: &Instance,
     cfg: &ExactConfig,
@@ -308,17 +293,25 @@ pub(crate) fn solve(
     }
     let columns = e.columns;
     let open = open_requests(inst, reassignable);
-    let r1 = match solve_phase(&model(inst, &columns, &open, None), deadline, Stage::ServedPhase, phases) {
-        Ok(r) if r.values.len() == columns.len() => r,
-        Ok(_) => return (all_status_quo(Cut::new(Limit::TimeLimit, Stage::ServedPhase)), size),
+    let count = packing(inst, &columns, &open, None);
+    let whole = sp::whole(&count);
+    let r1 = solve_phase(deadline, Stage::ServedPhase, phases, |left| {
+        sp::backend_phase(&count, &whole, Weights::Count, left)
+    });
+    let (first, status) = match r1 {
+        Ok(Phase { chosen: Some(x), status }) => (x, status),
+        Ok(Phase { chosen: None, status }) => {
+            let cut = ilp_cut(status, Stage::ServedPhase).unwrap_or(Cut::new(Limit::TimeLimit, Stage::ServedPhase));
+            return (all_status_quo(cut), size);
+        }
         Err(cut) => return (all_status_quo(cut), size),
     };
-    if r1.status != IlpStatus::Optimal {
-        let cut = ilp_cut(r1.status, Stage::ServedPhase);
+    if status != IlpStatus::Optimal {
+        let cut = ilp_cut(status, Stage::ServedPhase);
         let out = objectives
             .iter()
             .map(|&o| Solved {
-                plans: plans(inst, &columns, &r1.values, o),
+                plans: plans(inst, &columns, &first, o),
                 status: ExactStatus::Feasible,
                 cut: cut.clone(),
                 served_optimum: None,
@@ -326,21 +319,26 @@ pub(crate) fn solve(
             .collect();
         return (out, size);
     }
-    let n = (-r1.objective.unwrap_or(0.0)).round().max(0.0) as usize;
+    let n: usize = first.iter().map(|&k| columns[k].served).sum();
     let out = objectives
         .iter()
         .map(|&o| {
-            let m = model(inst, &columns, &open, Some((o, n)));
-            // Phase 1's point is feasible for phase 2: it is the incumbent if phase 2 finds none.
-            let (status, cut, values) = match solve_phase(&m, deadline, Stage::CostPhase, phases) {
-                Ok(r) if r.status == IlpStatus::Optimal => (ExactStatus::Optimal, None, r.values),
-                Ok(r) if r.values.len() == columns.len() => {
-                    (ExactStatus::Feasible, ilp_cut(r.status, Stage::CostPhase), r.values)
-                }
-                Ok(r) => (ExactStatus::Feasible, ilp_cut(r.status, Stage::CostPhase), r1.values.clone()),
-                Err(cut) => (ExactStatus::Feasible, Some(cut), r1.values.clone()),
+            let priced = packing(inst, &columns, &open, Some(o));
+            let r2 = solve_phase(deadline, Stage::CostPhase, phases, |left| {
+                sp::backend_second_phase(&priced, &whole, &first, left)
+            });
+            // The first phase's selection is feasible for the second: the incumbent if it finds none
+            // at least as good.
+            let (status, cut, chosen) = match r2 {
+                Ok(Phase { chosen: Some(x), status: IlpStatus::Optimal }) => (ExactStatus::Optimal, None, x),
+                Ok(Phase { chosen, status }) => (
+                    ExactStatus::Feasible,
+                    Some(ilp_cut(status, Stage::CostPhase).unwrap_or(Cut::new(Limit::TimeLimit, Stage::CostPhase))),
+                    chosen.unwrap_or_else(|| first.clone()),
+                ),
+                Err(cut) => (ExactStatus::Feasible, Some(cut), first.clone()),
             };
-            Solved { plans: plans(inst, &columns, &values, o), status, cut, served_optimum: Some(n) }
+            Solved { plans: plans(inst, &columns, &chosen, o), status, cut, served_optimum: Some(n) }
         })
         .collect();
     (out, size)

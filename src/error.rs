@@ -182,3 +182,24 @@ impl Error {
         }
     }
 }
+
+/// At most 60 characters of `s` (a value echoed from the input), for messages.
+pub(crate) fn clip(s: &str) -> String {
+    match s.char_indices().nth(60) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+/// `s` whole when it has at most 300 characters, else its first 200 and last 80 characters around an
+/// ellipsis: for messages of a parser that quote the input, so that both the quote's start and the
+/// parser's position and expectation at the end stay readable.
+pub(crate) fn clip_middle(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= 300 {
+        return s.to_string();
+    }
+    let head: String = s.chars().take(200).collect();
+    let tail: String = s.chars().skip(n - 80).collect();
+    format!("{head} … {tail}")
+}

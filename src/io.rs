@@ -34,7 +34,7 @@ pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T, Err
             path: path.into(),
             // `?` is serde_path_to_error's "position unknown" (e.g. a syntax error between fields).
             field: if field == "." || field == "?" { "(document)".into() } else { field },
-            msg: format!("{inner}{}", non_number_hint(text, &inner)),
+            msg: format!("{}{}", crate::error::clip_middle(&inner.to_string()), non_number_hint(text, &inner)),
         }
     })?;
     de.end().map_err(|e| Error::Document { path: path.into(), field: "(document)".into(), msg: e.to_string() })?;

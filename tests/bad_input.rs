@@ -353,6 +353,19 @@ fn unknown_assign_format_is_rejected() {
     assert_mentions(&stderr, &["invalid value 'csv' for '--format", "orlib-dense, orlib-sparse"]);
 }
 
+/// Writes `text` to `dir/name` and runs `verb[0] FILE verb[1..]`, expecting exit 2: returns the file's
+/// path and the message.
+fn text_file_fails(dir: &Path, name: &str, text: &str, verb: &[&str]) -> (String, String) {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap().to_string();
+    let mut args = vec![verb[0], &p];
+    args.extend_from_slice(&verb[1..]);
+    let (code, stderr) = fails(&args);
+    assert_eq!(code, 2, "{name}: {stderr}");
+    (p, stderr)
+}
+
 /// Size headers are bounded (a fixed limit on rows and vertices; costs and edges reserved only up to
 /// what the file holds), instead of driving an allocation until the process aborts; each refusal names
 /// the file and line, exit 2.
@@ -372,13 +385,7 @@ fn size_headers_are_bounded() {
         ("twelve.txt", "100000000 0\n", &["match"], 1, "vertex count n 100000000 is too large"),
         ("many-m.txt", "3 100000000000\n0 1 1\n", &["match"], 2, "expected first vertex of edge 2 of 100000000000"),
     ] {
-        let path = dir.path().join(name);
-        std::fs::write(&path, text).unwrap();
-        let p = path.to_str().unwrap();
-        let mut args = vec![verb[0], p];
-        args.extend_from_slice(&verb[1..]);
-        let (code, stderr) = fails(&args);
-        assert_eq!(code, 2, "{name}: {stderr}");
+        let (p, stderr) = text_file_fails(dir.path(), name, text, verb);
         assert_mentions(&stderr, &[&format!("{p}:{line}: "), fragment]);
     }
 }
@@ -632,4 +639,53 @@ fn write_dir_into_a_dot_path() {
     let target = dir.path().canonicalize().unwrap().join("x.txt");
     assert_eq!(files, vec![target.clone()]);
     assert_eq!(std::fs::read_to_string(target).unwrap(), "x");
+}
+
+/// A value echoed from the input is clipped in the message, so a 5,000-character token gives a short
+/// message that still names the file or option, the field and the problem (before, each was quoted whole).
+#[test]
+fn echoed_values_are_clipped() {
+    let long = "x".repeat(5000);
+    let dir = tempfile::tempdir().unwrap();
+    let short = |stderr: &str| assert!(stderr.len() < 600, "{} bytes: {}", stderr.len(), &stderr[..300]);
+    let inst = bad("valid.json");
+    let i = inst.to_str().unwrap();
+    // --set: a bad value, an unknown key, an item without `=`.
+    for (set, fragment) in [
+        (format!("ilp_node_limit={long}"), "--set ilp_node_limit: 'xxx"),
+        (format!("{long}=1"), "unknown setting"),
+        (long.clone(), "is not key=value"),
+    ] {
+        let stderr =
+            fails_without_output(&["solve", "--instance", i, "--algo", "alonso-mora", "--set", &set], &[fragment]);
+        short(&stderr);
+    }
+    // A NET spec.
+    for net in [format!("grid:{long}x3"), format!("grid:3x{long}"), long.clone()] {
+        let (code, stderr) = fails(&["network", "--network", &net]);
+        assert_eq!(code, 2);
+        assert_mentions(&stderr, &["network '", "…"]);
+        short(&stderr);
+    }
+    // A token of an edge list and of an OR-Library file.
+    for (name, text, verb) in [
+        ("edges.txt", format!("{long} 0\n"), &["match"][..]),
+        ("edges2.txt", format!("2 1\n0 1 {long}\n"), &["match"]),
+        ("dense.txt", format!("1\n{long}\n"), &["assign", "--format", "orlib-dense"]),
+        ("trailing.txt", format!("1\n5 {long}\n"), &["assign", "--format", "orlib-dense"]),
+    ] {
+        let (p, stderr) = text_file_fails(dir.path(), name, &text, verb);
+        assert_mentions(&stderr, &[&p, "…"]);
+        short(&stderr);
+    }
+    // A string where the instance has a number: the file, the field and serde's expectation stay.
+    let text = std::fs::read_to_string(&inst).unwrap();
+    let path = dir.path().join("long-string.json");
+    std::fs::write(&path, text.replacen("\"pax\": 1", &format!("\"pax\": \"{long}\""), 1)).unwrap();
+    let p = path.to_str().unwrap();
+    let stderr = fails_without_output(
+        &["solve", "--instance", p, "--algo", "status-quo"],
+        &[p, "requests[", "].pax", "expected"],
+    );
+    short(&stderr);
 }

@@ -66,12 +66,20 @@ impl<'a> Tokens<'a> {
     }
 }
 
+/// At most 60 characters of a token, for messages.
+fn clip(tok: &str) -> String {
+    match tok.char_indices().nth(60) {
+        Some((i, _)) => format!("{}…", &tok[..i]),
+        None => tok.to_string(),
+    }
+}
+
 fn parse_int(line: usize, tok: &str, what: &str) -> Result<i64> {
     tok.parse::<i64>().map_err(|e| SolverError::Parse {
         line,
         message: match e.kind() {
-            IntErrorKind::PosOverflow | IntErrorKind::NegOverflow => format!("{what} `{tok}` overflows i64"),
-            _ => format!("{what} `{tok}` is not an integer"),
+            IntErrorKind::PosOverflow | IntErrorKind::NegOverflow => format!("{what} `{}` overflows i64", clip(tok)),
+            _ => format!("{what} `{}` is not an integer", clip(tok)),
         },
     })
 }
@@ -104,7 +112,9 @@ fn read(path: &Path) -> Result<String> {
 fn no_trailing(tokens: &mut Tokens<'_>) -> Result<()> {
     match tokens.next_token() {
         None => Ok(()),
-        Some((line, tok)) => Err(SolverError::Parse { line, message: format!("unexpected extra content `{tok}`") }),
+        Some((line, tok)) => {
+            Err(SolverError::Parse { line, message: format!("unexpected extra content `{}`", clip(tok)) })
+        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! `--set key=value` settings of a matcher.
 
+use crate::error::clip;
 use crate::Error;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -37,14 +38,15 @@ impl Settings {
         let mut values = BTreeMap::new();
         for item in items {
             let item = item.as_ref();
-            let (k, v) =
-                item.split_once('=').ok_or_else(|| Error::invalid("--set", format!("'{item}' is not key=value")))?;
+            let (k, v) = item
+                .split_once('=')
+                .ok_or_else(|| Error::invalid("--set", format!("'{}' is not key=value", clip(item))))?;
             let k = k.trim();
             if k.is_empty() {
-                return Err(Error::invalid("--set", format!("'{item}' has an empty key")));
+                return Err(Error::invalid("--set", format!("'{}' has an empty key", clip(item))));
             }
             if values.insert(k.to_string(), v.trim().to_string()).is_some() {
-                return Err(Error::invalid("--set", format!("'{k}' is given twice")));
+                return Err(Error::invalid("--set", format!("'{}' is given twice", clip(k))));
             }
         }
         Ok(Settings { values })
@@ -60,7 +62,7 @@ impl Settings {
         match self.get(key) {
             None => Ok(default),
             Some(v) => choices.iter().find(|c| **c == v).copied().ok_or_else(|| {
-                Error::invalid(format!("--set {key}"), format!("'{v}' is not one of {}", choices.join(", ")))
+                Error::invalid(format!("--set {key}"), format!("'{}' is not one of {}", clip(v), choices.join(", ")))
             }),
         }
     }
@@ -77,15 +79,15 @@ impl Settings {
         match self.get(key) {
             None => Ok(default),
             Some(v) => {
-                let x: T = v
-                    .parse()
-                    .map_err(|_| Error::invalid(format!("--set {key}"), format!("'{v}' is not a valid number")))?;
+                let x: T = v.parse().map_err(|_| {
+                    Error::invalid(format!("--set {key}"), format!("'{}' is not a valid number", clip(v)))
+                })?;
                 if range.contains(&x) {
                     Ok(x)
                 } else {
                     Err(Error::invalid(
                         format!("--set {key}"),
-                        format!("'{v}' is out of range (allowed: {} to {})", range.start(), range.end()),
+                        format!("'{}' is out of range (allowed: {} to {})", clip(v), range.start(), range.end()),
                     ))
                 }
             }
@@ -119,7 +121,7 @@ impl Settings {
                 Ok(t) if t.is_finite() && t > 0.0 && t <= max => Ok(Some(t)),
                 _ => Err(Error::invalid(
                     format!("--set {key}"),
-                    format!("'{v}' must be a positive number of seconds up to {max}, or unlimited"),
+                    format!("'{}' must be a positive number of seconds up to {max}, or unlimited", clip(v)),
                 )),
             },
         }
@@ -130,7 +132,7 @@ impl Settings {
         match self.values.keys().find(|k| !known.contains(&k.as_str())) {
             None => Ok(()),
             Some(k) => Err(Error::invalid(
-                format!("--set {k}"),
+                format!("--set {}", clip(k)),
                 if known.is_empty() {
                     "this algorithm has no settings".to_string()
                 } else {

@@ -55,7 +55,7 @@ impl NetSpec {
     /// White space around the spec, an unknown form, a grid size that is zero or over
     /// [`MAX_GRID_NODES`] nodes, an unknown TNTP option or unit.
     pub fn parse(s: &str) -> Result<Self, Error> {
-        let bad = |msg: String| Error::invalid(format!("network '{s}'"), msg);
+        let bad = |msg: String| Error::invalid(format!("network '{}'", crate::error::clip_middle(s)), msg);
         if s.trim() != s {
             return Err(bad("leading or trailing white space (write the spec without it)".into()));
         }
@@ -67,7 +67,7 @@ impl NetSpec {
                 .split_once(['x', 'X'])
                 .ok_or_else(|| bad("a grid is written grid:ROWSxCOLS, e.g. grid:10x12".into()))?;
             let parse = |t: &str, what: &str| {
-                t.parse::<usize>().map_err(|_| bad(format!("{what} '{t}' is not a whole number")))
+                t.parse::<usize>().map_err(|_| bad(format!("{what} '{}' is not a whole number", crate::error::clip(t))))
             };
             let (r, c) = (parse(r, "rows")?, parse(c, "columns")?);
             if r == 0 || c == 0 {

@@ -83,6 +83,7 @@
 //! Loading is linear in the size of the files (plus sorting the OD cells).
 
 use super::{Link, LinkClass, Node, OdMatrix, RoadNetwork};
+use crate::error::clip;
 use crate::ids::NodeId;
 use crate::units::{round_to_i64, Metres, Seconds};
 use crate::Error;
@@ -775,14 +776,6 @@ fn perr(path: &Path, line: usize, msg: impl Into<String>) -> Error {
 /// A line without its `~` comment and surrounding whitespace.
 fn content(raw: &str) -> &str {
     raw.find('~').map_or(raw, |i| &raw[..i]).trim()
-}
-
-/// At most 60 characters of `s`, for messages.
-fn clip(s: &str) -> String {
-    match s.char_indices().nth(60) {
-        Some((i, _)) => format!("{}…", &s[..i]),
-        None => s.to_string(),
-    }
 }
 
 struct Tag<'a> {

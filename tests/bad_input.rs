@@ -689,3 +689,32 @@ fn echoed_values_are_clipped() {
     );
     short(&stderr);
 }
+
+/// A stored plan that holds a request the vehicle neither carries nor was assigned is refused, naming the
+/// stop. Before, it was accepted (the request stayed in the pool too): `status-quo` served it from the
+/// plan while reporting it unserved, and `gmomatch` planned it a second time and stopped with an
+/// internal error (exit 4).
+#[test]
+fn a_plan_with_a_pool_request_is_refused() {
+    let mut inst: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(bad("valid.json")).unwrap()).unwrap();
+    assert_eq!(inst["vehicles"][0]["assigned"], serde_json::json!([]));
+    inst["vehicles"][0]["plan"] =
+        serde_json::json!([{"request": 0, "kind": "pickup"}, {"request": 0, "kind": "dropoff"}]);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("pool_in_plan.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&inst).unwrap()).unwrap();
+    let p = path.to_str().unwrap();
+    let fragments = ["vehicles[0].plan[0]", "request 0 is neither onboard nor assigned to vehicle 0"];
+    let msg = load_instance(&path).expect_err("accepted").to_string();
+    assert_mentions(&msg, &[p]);
+    assert_mentions(&msg, &fragments);
+    for algo in ["status-quo", "gmomatch"] {
+        let stderr = fails_without_output(&["solve", "--instance", p, "--algo", algo], &fragments);
+        assert_mentions(&stderr, &[p, "vehicles[0].plan[1]"]);
+    }
+    // With the request assigned, the same plan is valid.
+    inst["vehicles"][0]["assigned"] = serde_json::json!([0]);
+    std::fs::write(&path, serde_json::to_string_pretty(&inst).unwrap()).unwrap();
+    load_instance(&path).expect("the plan of an assigned request is valid");
+}

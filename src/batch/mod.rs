@@ -30,6 +30,19 @@ impl Instance {
                     problems.push(Error::invalid(format!("vehicles[{}].plan", v.id.0), violation.to_string()));
                 }
             }
+            // A stored plan holds only the vehicle's own requests: `check_plan` lets a plan pick up a pool
+            // request (as a matcher's plan does), which the pool would then offer again.
+            for (k, s) in v.plan.iter().enumerate() {
+                if s.request.index() < inst.requests().len() && inst.holder(s.request) != Some(v.id) {
+                    problems.push(Error::invalid(
+                        format!("vehicles[{}].plan[{k}]", v.id.0),
+                        format!(
+                            "{} is neither onboard nor assigned to {} (add it to `assigned` or drop the stop)",
+                            s.request, v.id
+                        ),
+                    ));
+                }
+            }
         }
         Error::from_problems(problems)?;
         Ok(inst)

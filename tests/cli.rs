@@ -414,3 +414,45 @@ fn a_closed_pipe_is_not_a_panic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(0), "{stderr}");
 }
+
+/// En-route vehicles on a network that is not strongly connected: the generator draws an onboard
+/// passenger's origin again when the vehicle's anchor cannot be reached from it (before, it panicked
+/// with "sampler pairs are reachable" on Anaheim), and the instance solves and checks.
+#[test]
+fn enroute_vehicles_on_anaheim() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/tntp/Anaheim");
+    if !net.is_dir() {
+        assert!(std::env::var_os("CI").is_none(), "CI: test data {} is missing", net.display());
+        eprintln!("skipping: {} not found (outside CI)", net.display());
+        return;
+    }
+    let net = s(&net);
+    for (seed, demand, requests) in [("129", "uniform", "0"), ("119", "hotspots", "27")] {
+        let inst = dir.path().join(format!("anaheim-{seed}.json"));
+        let spec = format!("tntp:{net}");
+        ok(&[
+            "generate",
+            "batch",
+            "--vehicles",
+            "12",
+            "--requests",
+            requests,
+            "--network",
+            &spec,
+            "--seed",
+            seed,
+            "--capacity",
+            "6",
+            "--enroute",
+            "1",
+            "--demand",
+            demand,
+            "--out",
+            s(&inst),
+        ]);
+        let sol = dir.path().join(format!("sol-{seed}.json"));
+        ok(&["solve", "--instance", s(&inst), "--algo", "gmomatch", "--out", s(&sol)]);
+        ok(&["check", "--instance", s(&inst), "--solution", s(&sol)]);
+    }
+}

@@ -96,6 +96,7 @@ pub fn generate_batch(
 ) -> Result<Instance, Error> {
     cfg.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    // Only for the sampler's own pairs `(o, d)`, which it draws among reachable ones.
     let tt = |a: NodeId, b: NodeId| oracle.tt(a, b).expect("sampler pairs are reachable");
     let f = cfg.flexibility_s;
 
@@ -136,8 +137,10 @@ pub fn generate_batch(
             for _ in 0..20 {
                 let (o, d) = sampler.pair(&mut rng);
                 let r = if onboard {
-                    // Picked up at o at time p, then drove (at least) to the anchor.
-                    let p = ctx.vehicle.anchor_time - tt(o, ctx.vehicle.anchor) - rng.gen_range(0..=60);
+                    // Picked up at o at time p, then drove (at least) to the anchor. On a network that is
+                    // not strongly connected (Anaheim) the anchor may be unreachable from o: draw again.
+                    let Some(to_anchor) = oracle.tt(o, ctx.vehicle.anchor) else { continue };
+                    let p = ctx.vehicle.anchor_time - to_anchor - rng.gen_range(0..=60);
                     let e = p - rng.gen_range(0..=f / 2);
                     window(RequestId(0), o, d, e, tt(o, d), f)
                 } else {

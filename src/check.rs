@@ -57,7 +57,7 @@ pub fn check_solution(inst: &Instance, sol: &Solution, holding: Holding) -> Chec
     let mut problems = Vec::new();
     let mut say = |s: String| problems.push(Problem::Solution(s));
     if sol.format != SOLUTION_FORMAT {
-        say(format!("format: expected '{SOLUTION_FORMAT}', found '{}'", sol.format));
+        say(format!("format: expected '{SOLUTION_FORMAT}', found '{}'", crate::error::clip(&sol.format)));
     }
     if sol.version != SOLUTION_VERSION {
         say(format!("version: this build reads version {SOLUTION_VERSION}, found {}", sol.version));

@@ -100,7 +100,10 @@ pub fn load_solution(path: &Path) -> Result<Solution, Error> {
     let sol: Solution = read_json(path)?;
     let field = |field: &str, msg: String| Error::Document { path: path.into(), field: field.into(), msg };
     if sol.format != SOLUTION_FORMAT {
-        return Err(field("format", format!("expected '{SOLUTION_FORMAT}', found '{}'", sol.format)));
+        return Err(field(
+            "format",
+            format!("expected '{SOLUTION_FORMAT}', found '{}'", crate::error::clip(&sol.format)),
+        ));
     }
     if sol.version != SOLUTION_VERSION {
         return Err(field("version", format!("this build reads version {SOLUTION_VERSION}, found {}", sol.version)));

@@ -688,6 +688,21 @@ fn echoed_values_are_clipped() {
         &[p, "requests[", "].pax", "expected"],
     );
     short(&stderr);
+    // A long `format` of an instance and of a solution.
+    let path = dir.path().join("long-format.json");
+    std::fs::write(&path, text.replacen("\"ridematch-instance\"", &format!("\"{long}\""), 1)).unwrap();
+    let p = path.to_str().unwrap();
+    short(&fails_without_output(&["solve", "--instance", p, "--algo", "status-quo"], &[p, "format", "…"]));
+    let sol = std::fs::read_to_string(cli_fixture("solution.json")).unwrap();
+    assert!(sol.contains("\"ridematch-solution\""));
+    let path = dir.path().join("long-format-solution.json");
+    std::fs::write(&path, sol.replacen("\"ridematch-solution\"", &format!("\"{long}\""), 1)).unwrap();
+    let p = path.to_str().unwrap();
+    let i = cli_fixture("instance.json");
+    let (code, stderr) = fails(&["check", "--instance", i.to_str().unwrap(), "--solution", p]);
+    assert_eq!(code, 2);
+    assert_mentions(&stderr, &[p, "format", "…"]);
+    short(&stderr);
 }
 
 /// A stored plan that holds a request the vehicle neither carries nor was assigned is refused, naming the

@@ -54,7 +54,7 @@ impl Instance {
         let mut problems = Vec::new();
         let mut bad = |field: String, msg: String| problems.push(Error::invalid(field, msg));
         if file.format != INSTANCE_FORMAT {
-            bad("format".into(), format!("expected '{INSTANCE_FORMAT}', found '{}'", file.format));
+            bad("format".into(), format!("expected '{INSTANCE_FORMAT}', found '{}'", crate::error::clip(&file.format)));
         }
         if file.version != INSTANCE_VERSION {
             bad("version".into(), format!("this build reads version {INSTANCE_VERSION}, found {}", file.version));

@@ -34,7 +34,7 @@ pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T, Err
             path: path.into(),
             // `?` is serde_path_to_error's "position unknown" (e.g. a syntax error between fields).
             field: if field == "." || field == "?" { "(document)".into() } else { field },
-            msg: format!("{inner}{}", non_number_hint(text, &inner)),
+            msg: format!("{}{}", crate::error::clip_middle(&inner.to_string()), non_number_hint(text, &inner)),
         }
     })?;
     de.end().map_err(|e| Error::Document { path: path.into(), field: "(document)".into(), msg: e.to_string() })?;
@@ -100,7 +100,10 @@ pub fn load_solution(path: &Path) -> Result<Solution, Error> {
     let sol: Solution = read_json(path)?;
     let field = |field: &str, msg: String| Error::Document { path: path.into(), field: field.into(), msg };
     if sol.format != SOLUTION_FORMAT {
-        return Err(field("format", format!("expected '{SOLUTION_FORMAT}', found '{}'", sol.format)));
+        return Err(field(
+            "format",
+            format!("expected '{SOLUTION_FORMAT}', found '{}'", crate::error::clip(&sol.format)),
+        ));
     }
     if sol.version != SOLUTION_VERSION {
         return Err(field("version", format!("this build reads version {SOLUTION_VERSION}, found {}", sol.version)));

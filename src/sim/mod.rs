@@ -7,4 +7,5 @@
 //!   routing agent's link-time estimates.
 
 pub mod demand;
+pub mod scenario;
 pub mod traffic;

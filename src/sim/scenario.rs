@@ -1,0 +1,477 @@
+//! Scenario files: everything a simulation run needs, as a versioned TOML document.
+//!
+//! Every field is documented in `docs/scenarios.md`; unknown fields are refused with the file, the line
+//! and the field. Values are checked when the file is read ([`Scenario::validate`]), so a run never
+//! starts on a scenario it cannot finish.
+
+use crate::sim::traffic::{BprParams, QueueParams, TrafficMode};
+use crate::units::Seconds;
+use crate::Error;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The scenario format's version this build reads.
+pub const SCENARIO_VERSION: u32 = 1;
+
+/// Largest fleet a scenario may ask for.
+pub const MAX_FLEET: usize = 100_000;
+
+/// Largest expected trip count a scenario may ask for.
+pub const MAX_TRIPS: f64 = 5_000_000.0;
+
+/// A simulation scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// The format's version, [`SCENARIO_VERSION`].
+    pub version: u32,
+    /// A name for reports.
+    #[serde(default)]
+    pub name: String,
+    /// The NET spec: `downtown`, `grid:RxC` or `tntp:DIR[?time=..&length=..]`.
+    #[serde(default = "default_network")]
+    pub network: String,
+    /// The seed of demand, fleet placement and every random choice.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// The update interval Δ, seconds.
+    #[serde(default = "default_update")]
+    pub update_interval_s: Seconds,
+    /// The flexibility `f`, minutes: `q_r = e_r + f`, `l_r = e_r + H_r + f`.
+    #[serde(default = "default_flexibility")]
+    pub flexibility_min: f64,
+    /// Dwell at every stop, seconds.
+    #[serde(default)]
+    pub dwell_s: Seconds,
+    /// Simulated hours after the last reveal at which a run that has not finished is stopped.
+    #[serde(default = "default_end_cap")]
+    pub end_cap_h: f64,
+    /// Where the requests come from.
+    pub demand: DemandSection,
+    /// The shared fleet.
+    pub fleet: FleetSection,
+    /// The matcher called at every update.
+    #[serde(default)]
+    pub matcher: MatcherSection,
+    /// The link model and background traffic.
+    #[serde(default)]
+    pub traffic: TrafficSection,
+}
+
+/// The OD model of a scenario's demand.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OdModel {
+    /// The network's own OD matrix (TNTP trips).
+    Network,
+    /// The gravity model of `ridematch generate` (origins spread, destinations on a business district).
+    Gravity,
+    /// Origins and destinations uniform over the through nodes.
+    Uniform,
+}
+
+/// `[demand]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemandSection {
+    /// The OD model.
+    #[serde(default = "default_od")]
+    pub od: OdModel,
+    /// The gravity model's decay scale, seconds (only with `od = "gravity"`).
+    #[serde(default = "default_gravity_scale")]
+    pub gravity_scale_s: f64,
+    /// Expected number of trips (shared and private) over the loading window.
+    pub trips: f64,
+    /// Share of the trips that ride share, in `[0, 1]`.
+    pub shared_share: f64,
+    /// Start of the loading window, `HH:MM` or `HH:MM:SS`.
+    #[serde(default = "default_start")]
+    pub start: String,
+    /// End of the loading window, `HH:MM` or `HH:MM:SS`.
+    #[serde(default = "default_end")]
+    pub end: String,
+    /// Slice length, minutes (the paper's 5).
+    #[serde(default = "default_slice")]
+    pub slice_min: f64,
+    /// Relative weight of each slice (empty: equal weights).
+    #[serde(default)]
+    pub slice_weights: Vec<f64>,
+    /// Passengers per shared request.
+    #[serde(default = "default_pax")]
+    pub pax: u32,
+}
+
+/// Where the fleet starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Placement {
+    /// At nodes drawn in proportion to the shared demand's origins.
+    Demand,
+    /// At nodes drawn uniformly among the through nodes.
+    Uniform,
+}
+
+/// `[fleet]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetSection {
+    /// Number of shared vehicles.
+    pub size: usize,
+    /// Seats per vehicle.
+    pub capacity: u32,
+    /// Initial positions.
+    #[serde(default = "default_placement")]
+    pub placement: Placement,
+}
+
+/// `[matcher]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatcherSection {
+    /// The algorithm, as `--algo` spells it.
+    #[serde(default = "default_algo")]
+    pub algo: String,
+    /// Its options, as `--set KEY=VALUE` takes them.
+    #[serde(default)]
+    pub options: BTreeMap<String, toml::Value>,
+    /// Whether the matcher's wall-clock limits apply (otherwise only its deterministic caps do, and the
+    /// run is reproducible).
+    #[serde(default)]
+    pub wall_clock_limits: bool,
+}
+
+impl Default for MatcherSection {
+    fn default() -> Self {
+        MatcherSection { algo: default_algo(), options: BTreeMap::new(), wall_clock_limits: false }
+    }
+}
+
+/// `[traffic]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrafficSection {
+    /// The link model.
+    #[serde(default)]
+    pub mode: TrafficMode,
+    /// Whether the private share of the demand drives as background traffic (ignored with `off`).
+    #[serde(default = "default_true")]
+    pub background: bool,
+    /// Scales every link's flow capacity (MATSim's `flowCapacityFactor`).
+    #[serde(default = "default_one")]
+    pub flow_capacity_factor: f64,
+    /// Scales every link's storage capacity (MATSim's `storageCapacityFactor`).
+    #[serde(default = "default_one")]
+    pub storage_capacity_factor: f64,
+    /// The routing agent's averaging window, seconds (0: the update interval Δ).
+    #[serde(default)]
+    pub estimate_window_s: Seconds,
+    /// `queue` parameters.
+    #[serde(default)]
+    pub queue: QueueParams,
+    /// `bpr` parameters.
+    #[serde(default)]
+    pub bpr: BprParams,
+}
+
+impl Default for TrafficSection {
+    fn default() -> Self {
+        TrafficSection {
+            mode: TrafficMode::default(),
+            background: true,
+            flow_capacity_factor: 1.0,
+            storage_capacity_factor: 1.0,
+            estimate_window_s: 0,
+            queue: QueueParams::default(),
+            bpr: BprParams::default(),
+        }
+    }
+}
+
+fn default_network() -> String {
+    "downtown".into()
+}
+fn default_seed() -> u64 {
+    1
+}
+fn default_update() -> Seconds {
+    30
+}
+fn default_flexibility() -> f64 {
+    5.0
+}
+fn default_end_cap() -> f64 {
+    4.0
+}
+fn default_od() -> OdModel {
+    OdModel::Gravity
+}
+fn default_gravity_scale() -> f64 {
+    600.0
+}
+fn default_start() -> String {
+    "07:45".into()
+}
+fn default_end() -> String {
+    "08:00".into()
+}
+fn default_slice() -> f64 {
+    5.0
+}
+fn default_pax() -> u32 {
+    1
+}
+fn default_placement() -> Placement {
+    Placement::Demand
+}
+fn default_algo() -> String {
+    "gmomatch".into()
+}
+fn default_true() -> bool {
+    true
+}
+fn default_one() -> f64 {
+    1.0
+}
+
+/// Seconds after midnight of `HH:MM` or `HH:MM:SS`.
+pub fn clock_seconds(s: &str) -> Option<Seconds> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if !(2..=3).contains(&parts.len()) || parts.iter().any(|p| p.len() != 2 || !p.bytes().all(|b| b.is_ascii_digit())) {
+        return None;
+    }
+    let n: Vec<i64> = parts.iter().map(|p| p.parse().unwrap_or(0)).collect();
+    let (h, m, sec) = (n[0], n[1], n.get(2).copied().unwrap_or(0));
+    (h < 48 && m < 60 && sec < 60).then_some(h * 3600 + m * 60 + sec)
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    ///
+    /// # Errors
+    /// The file cannot be read; a TOML error, an unknown field or a value of the wrong type (with line
+    /// and column); any value [`Scenario::validate`] refuses. Every message names the file.
+    pub fn load(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses and validates `text`, the contents of `path`.
+    ///
+    /// # Errors
+    /// As [`Scenario::load`].
+    pub fn parse(path: &Path, text: &str) -> Result<Self, Error> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let scenario: Scenario = toml::from_str(text).map_err(|e| {
+            let (line, col) = e
+                .span()
+                .map(|s| {
+                    let before = &text[..s.start.min(text.len())];
+                    (before.matches('\n').count() + 1, before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1)
+                })
+                .unwrap_or((0, 0));
+            Error::Document {
+                path: path.into(),
+                field: if line > 0 { format!("line {line}, column {col}") } else { "(document)".into() },
+                msg: crate::error::clip_middle(e.message()),
+            }
+        })?;
+        scenario.validate().map_err(|e| e.in_file(path))?;
+        Ok(scenario)
+    }
+
+    /// Checks every value, naming the first bad field.
+    ///
+    /// # Errors
+    /// A version this build does not read, or a value outside its documented range.
+    pub fn validate(&self) -> Result<(), Error> {
+        let bad = |field: &str, msg: String| Err(Error::invalid(field, msg));
+        if self.version != SCENARIO_VERSION {
+            return bad("version", format!("this build reads version {SCENARIO_VERSION}, found {}", self.version));
+        }
+        crate::network::NetSpec::parse(&self.network).map_err(|e| Error::invalid("network", e.to_string()))?;
+        if !(1..=3600).contains(&self.update_interval_s) {
+            return bad("update_interval_s", format!("{} is outside 1..=3600", self.update_interval_s));
+        }
+        if !(self.flexibility_min.is_finite() && (0.0..=240.0).contains(&self.flexibility_min)) {
+            return bad("flexibility_min", format!("{} is outside 0..=240", self.flexibility_min));
+        }
+        if !(0..=3600).contains(&self.dwell_s) {
+            return bad("dwell_s", format!("{} is outside 0..=3600", self.dwell_s));
+        }
+        if !(self.end_cap_h.is_finite() && self.end_cap_h > 0.0 && self.end_cap_h <= 48.0) {
+            return bad("end_cap_h", format!("{} is outside (0, 48]", self.end_cap_h));
+        }
+        let d = &self.demand;
+        if !(d.trips.is_finite() && (0.0..=MAX_TRIPS).contains(&d.trips)) {
+            return bad("demand.trips", format!("{} is outside 0..={MAX_TRIPS}", d.trips));
+        }
+        if !(d.shared_share.is_finite() && (0.0..=1.0).contains(&d.shared_share)) {
+            return bad("demand.shared_share", format!("{} is outside [0, 1]", d.shared_share));
+        }
+        if !(d.gravity_scale_s.is_finite() && d.gravity_scale_s > 0.0 && d.gravity_scale_s <= 1e6) {
+            return bad("demand.gravity_scale_s", format!("{} is outside (0, 1e6]", d.gravity_scale_s));
+        }
+        let (start, end) = self.loading_window()?;
+        if end <= start {
+            return bad("demand.end", format!("'{}' is not after demand.start '{}'", d.end, d.start));
+        }
+        if !(d.slice_min.is_finite() && d.slice_min >= 1.0 / 60.0 && d.slice_min <= 1440.0) {
+            return bad("demand.slice_min", format!("{} is outside [1 s, 1440 min]", d.slice_min));
+        }
+        let slices = self.slice_count(start, end);
+        if !d.slice_weights.is_empty() && d.slice_weights.len() != slices {
+            return bad(
+                "demand.slice_weights",
+                format!("{} weights for {slices} slices of {} min", d.slice_weights.len(), d.slice_min),
+            );
+        }
+        if let Some(w) = d.slice_weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+            return bad("demand.slice_weights", format!("weight {w} is not a finite non-negative number"));
+        }
+        if !(1..=self.fleet.capacity.max(1)).contains(&d.pax) || d.pax > 100 {
+            return bad("demand.pax", format!("{} is outside 1..=fleet.capacity ({})", d.pax, self.fleet.capacity));
+        }
+        if !(1..=MAX_FLEET).contains(&self.fleet.size) {
+            return bad("fleet.size", format!("{} is outside 1..={MAX_FLEET}", self.fleet.size));
+        }
+        if !(1..=100).contains(&self.fleet.capacity) {
+            return bad("fleet.capacity", format!("{} is outside 1..=100", self.fleet.capacity));
+        }
+        let t = &self.traffic;
+        for (field, v) in [
+            ("traffic.flow_capacity_factor", t.flow_capacity_factor),
+            ("traffic.storage_capacity_factor", t.storage_capacity_factor),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
+                return bad(field, format!("{v} is outside (0, 1000]"));
+            }
+        }
+        if !(0..=3600).contains(&t.estimate_window_s) {
+            return bad("traffic.estimate_window_s", format!("{} is outside 0..=3600", t.estimate_window_s));
+        }
+        let q = &t.queue;
+        for (field, v, hi) in [
+            ("traffic.queue.vehicle_length_m", q.vehicle_length_m, 100.0),
+            ("traffic.queue.lane_capacity_vph", q.lane_capacity_vph, 100_000.0),
+            ("traffic.queue.stuck_s", q.stuck_s, 86_400.0),
+            ("traffic.bpr.window_s", t.bpr.window_s, 86_400.0),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= hi) {
+                return bad(field, format!("{v} is outside (0, {hi}]"));
+            }
+        }
+        self.settings()?;
+        Ok(())
+    }
+
+    /// The loading window `(start, end)` in seconds after midnight.
+    ///
+    /// # Errors
+    /// A time that is not `HH:MM` or `HH:MM:SS`.
+    pub fn loading_window(&self) -> Result<(Seconds, Seconds), Error> {
+        let parse = |field: &str, s: &str| {
+            clock_seconds(s).ok_or_else(|| {
+                Error::invalid(field, format!("'{}' is not a time HH:MM or HH:MM:SS", crate::error::clip(s)))
+            })
+        };
+        Ok((parse("demand.start", &self.demand.start)?, parse("demand.end", &self.demand.end)?))
+    }
+
+    /// The slice length in whole seconds.
+    pub fn slice_s(&self) -> Seconds {
+        ((self.demand.slice_min * 60.0).round() as Seconds).max(1)
+    }
+
+    fn slice_count(&self, start: Seconds, end: Seconds) -> usize {
+        ((end - start) as f64 / self.slice_s() as f64).ceil() as usize
+    }
+
+    /// The matcher's options as `KEY=VALUE` items (strings unquoted).
+    pub fn option_items(&self) -> Vec<String> {
+        self.matcher
+            .options
+            .iter()
+            .map(|(k, v)| match v {
+                toml::Value::String(s) => format!("{k}={s}"),
+                other => format!("{k}={other}"),
+            })
+            .collect()
+    }
+
+    /// The matcher's options parsed as settings.
+    ///
+    /// # Errors
+    /// An option that is a table or array, or an item [`crate::matching::Settings::parse`] refuses.
+    pub fn settings(&self) -> Result<crate::matching::Settings, Error> {
+        if let Some((k, _)) =
+            self.matcher.options.iter().find(|(_, v)| matches!(v, toml::Value::Table(_) | toml::Value::Array(_)))
+        {
+            return Err(Error::invalid(
+                format!("matcher.options.{}", crate::error::clip(k)),
+                "expected a string, number or boolean",
+            ));
+        }
+        crate::matching::Settings::parse(&self.option_items())
+            .map_err(|e| Error::invalid("matcher.options", e.to_string()))
+    }
+
+    /// Applies `--set KEY=VALUE` overrides to the matcher's options.
+    ///
+    /// # Errors
+    /// An item without `=`.
+    pub fn apply_overrides(&mut self, items: &[String]) -> Result<(), Error> {
+        for item in items {
+            let (k, v) = item
+                .split_once('=')
+                .ok_or_else(|| Error::invalid("--set", format!("'{}' is not KEY=VALUE", crate::error::clip(item))))?;
+            self.matcher.options.insert(k.to_string(), toml::Value::String(v.to_string()));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = "version = 1\n[demand]\ntrips = 100\nshared_share = 0.25\n[fleet]\nsize = 5\ncapacity = 4\n";
+
+    #[test]
+    fn minimal_file_takes_the_documented_defaults() {
+        let s = Scenario::parse(Path::new("s.toml"), MINIMAL).unwrap();
+        assert_eq!(s.network, "downtown");
+        assert_eq!(s.update_interval_s, 30);
+        assert_eq!(s.loading_window().unwrap(), (27_900, 28_800));
+        assert_eq!(s.traffic.mode, TrafficMode::Queue);
+        assert_eq!(s.matcher.algo, "gmomatch");
+    }
+
+    #[test]
+    fn unknown_field_is_named_with_its_line() {
+        let text = MINIMAL.replace("capacity = 4", "capacity = 4\nseats = 3");
+        let e = Scenario::parse(Path::new("s.toml"), &text).unwrap_err().to_string();
+        assert!(e.contains("s.toml") && e.contains("line 8") && e.contains("seats"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        for (from, to, field) in [
+            ("size = 5", "size = 0", "fleet.size"),
+            ("shared_share = 0.25", "shared_share = 1.5", "demand.shared_share"),
+            ("version = 1", "version = 2", "version"),
+            ("trips = 100", "trips = 100\nstart = \"7:45\"", "demand.start"),
+        ] {
+            let e = Scenario::parse(Path::new("s.toml"), &MINIMAL.replace(from, to)).unwrap_err().to_string();
+            assert!(e.contains(field) && e.contains("s.toml"), "{field}: {e}");
+        }
+    }
+
+    #[test]
+    fn clock_times_parse_strictly() {
+        assert_eq!(clock_seconds("07:45"), Some(27_900));
+        assert_eq!(clock_seconds("07:45:30"), Some(27_930));
+        assert_eq!(clock_seconds("7:45"), None);
+        assert_eq!(clock_seconds("07:60"), None);
+    }
+}

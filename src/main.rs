@@ -67,12 +67,48 @@ enum Command {
     /// LP relaxation / total-unimodularity study on generated Step-1 instances (SPEC §5): writes
     /// DIR/summary.json and DIR/report.md.
     Tu(TuArgs),
+    /// Run a rolling-horizon simulation of a scenario file: summary.json, updates.csv, requests.csv,
+    /// vehicles.csv (and events.jsonl with --events) in --out, or the summary on stdout.
+    Simulate(SimulateArgs),
+    /// Recompute a simulation's summary and tables from its saved events.jsonl.
+    Analyze {
+        /// The run's folder (holding events.jsonl).
+        dir: PathBuf,
+        /// Write summary.json and the tables here (default: print the summary).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Describe a network: nodes, links, zones, reachability, demand.
     Network {
         /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
         #[arg(long, default_value = "downtown")]
         network: String,
     },
+}
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    /// The scenario file (TOML).
+    #[arg(long)]
+    scenario: PathBuf,
+    /// The matcher (overrides matcher.algo).
+    #[arg(long, value_enum)]
+    algo: Option<Algo>,
+    /// A matcher option KEY=VALUE (repeatable; overrides matcher.options).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// The seed (overrides seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder (default: print summary.json).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write the event log events.jsonl.
+    #[arg(long)]
+    events: bool,
+    /// Write every update's batch and checked solution into this folder.
+    #[arg(long, value_name = "DIR")]
+    dump_batches: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -293,6 +329,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Assign { file, format } => assign(&file, format),
         Command::Match { file, max_cardinality } => match_file(&file, max_cardinality),
         Command::Gap(a) => gap(a),
+        Command::Simulate(a) => simulate(a),
+        Command::Analyze { dir, out } => {
+            let events = ridematch::report::sim::read_events(&dir.join(ridematch::report::sim::EVENTS_FILE))?;
+            match out {
+                Some(out) => {
+                    ridematch::report::sim::write_run(&out, &events, false)?;
+                    Ok(ExitCode::SUCCESS)
+                }
+                None => emit(None, &ridematch::sim::tables(&events)?.summary),
+            }
+        }
         Command::Network { network } => {
             let loaded = NetSpec::parse(&network)?.load()?;
             let net = &loaded.network;
@@ -316,6 +363,73 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             say(&serde_json::to_string_pretty(&json)?)?;
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
+    use ridematch::report::sim::{write_run, BatchDump};
+    use ridematch::sim::{scenario_matcher, simulate, Observer, Scenario};
+    use std::io::IsTerminal;
+    let mut scenario = Scenario::load(&a.scenario)?;
+    if let Some(algo) = a.algo {
+        scenario.matcher.algo = value_name(&algo);
+    }
+    if let Some(seed) = a.seed {
+        scenario.seed = seed;
+    }
+    scenario.apply_overrides(&a.set)?;
+    scenario.validate().map_err(|e| e.in_file(&a.scenario))?;
+    let matcher = scenario_matcher(&scenario).map_err(|e| e.in_file(&a.scenario))?;
+    let network = NetSpec::parse(&scenario.network)
+        .and_then(|n| n.load())
+        .map_err(|e| ridematch::Error::invalid("network", e.to_string()).in_file(&a.scenario))?;
+
+    struct Watch {
+        dump: Option<BatchDump>,
+        bar: Option<indicatif::ProgressBar>,
+        start: Option<i64>,
+    }
+    impl Observer for Watch {
+        fn batch(
+            &mut self,
+            k: usize,
+            inst: &ridematch::model::Instance,
+            sol: &ridematch::model::Solution,
+        ) -> Result<(), ridematch::Error> {
+            self.dump.as_mut().map_or(Ok(()), |d| d.batch(k, inst, sol))
+        }
+        fn progress(&mut self, now_s: i64, last_reveal_s: i64) {
+            if let Some(bar) = &self.bar {
+                let start = *self.start.get_or_insert(now_s);
+                bar.set_length((last_reveal_s - start).max(1) as u64);
+                bar.set_position((now_s - start).max(0) as u64);
+            }
+        }
+    }
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = indicatif::ProgressBar::new(1);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} simulated s (to the last request)",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let mut watch = Watch { dump: a.dump_batches.as_ref().map(|_| BatchDump::default()), bar, start: None };
+    let events = simulate(&scenario, &network, matcher.as_ref(), &mut watch)?;
+    if let Some(bar) = &watch.bar {
+        bar.finish_and_clear();
+    }
+    if let (Some(dir), Some(dump)) = (&a.dump_batches, &watch.dump) {
+        dump.write(dir)?;
+    }
+    match &a.out {
+        Some(out) => {
+            write_run(out, &events, a.events)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        None => emit(None, &ridematch::sim::tables(&events)?.summary),
     }
 }
 

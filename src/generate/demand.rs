@@ -157,6 +157,21 @@ impl OdSampler {
     }
 
     /// Number of OD pairs with positive weight.
+    /// Every candidate pair with its weight `(origin, destination, weight)`, in the sampler's order
+    /// (the weights are the differences of the cumulative weights, so they sum to the total).
+    pub fn cells(&self) -> Vec<(NodeId, NodeId, f64)> {
+        let mut prev = 0.0;
+        self.pairs
+            .iter()
+            .zip(&self.cumulative)
+            .map(|(&(o, d), &c)| {
+                let w = c - prev;
+                prev = c;
+                (o, d, w)
+            })
+            .collect()
+    }
+
     pub fn pair_count(&self) -> usize {
         self.pairs.len()
     }

@@ -67,6 +67,13 @@ pub struct RoadNetwork {
 }
 
 impl RoadNetwork {
+    /// Multiplies every link's capacity by `factor` (a scenario's flow capacity factor).
+    pub fn scale_capacities(&mut self, factor: f64) {
+        for link in self.graph.edge_weights_mut() {
+            link.capacity_vph *= factor;
+        }
+    }
+
     /// An empty network called `name`.
     pub fn new(name: impl Into<String>) -> Self {
         RoadNetwork { name: name.into(), graph: DiGraph::default() }

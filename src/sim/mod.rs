@@ -7,5 +7,14 @@
 //!   routing agent's link-time estimates.
 
 pub mod demand;
+pub mod events;
+pub mod fleet;
+pub mod indicators;
+pub mod run;
 pub mod scenario;
 pub mod traffic;
+
+pub use events::Event;
+pub use indicators::{tables, Summary, Tables};
+pub use run::{scenario_matcher, simulate, Observer, Quiet};
+pub use scenario::Scenario;

@@ -1,0 +1,110 @@
+//! A simulation run's files: `summary.json`, `updates.csv`, `requests.csv`, `vehicles.csv`, and with
+//! `--events` the log `events.jsonl` from which all of them are computed (`ridematch analyze` computes
+//! them again from it). Batches dumped with `--dump-batches` go to their own folder.
+
+use crate::io::write_dir;
+use crate::model::{Instance, Solution};
+use crate::sim::{tables, Event, Observer, Tables};
+use crate::Error;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// The log's file name in a run's folder.
+pub const EVENTS_FILE: &str = "events.jsonl";
+
+fn csv_bytes<T: Serialize>(name: &str, rows: &[T]) -> Result<Vec<u8>, Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(|e| Error::internal(name.to_string(), e.to_string()))?;
+    }
+    w.into_inner().map_err(|e| Error::internal(name.to_string(), e.to_string()))
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), Error> {
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).map_err(|source| Error::Io { path, source })
+}
+
+/// The log as JSON lines.
+///
+/// # Errors
+/// An event that cannot be serialised (a bug).
+pub fn events_jsonl(events: &[Event]) -> Result<Vec<u8>, Error> {
+    let mut out = Vec::new();
+    for e in events {
+        serde_json::to_writer(&mut out, e).map_err(|err| Error::internal(EVENTS_FILE, err.to_string()))?;
+        out.push(b'\n');
+    }
+    Ok(out)
+}
+
+/// The files of a run computed from `events`, written into `dir` as one set (with the log itself
+/// when `with_events`). Returns the tables.
+///
+/// # Errors
+/// A log the indicators refuse, or a file that cannot be written (then `dir` is left as it was).
+pub fn write_run(dir: &Path, events: &[Event], with_events: bool) -> Result<Tables, Error> {
+    let t = tables(events)?;
+    write_dir(dir, |staging| {
+        write(staging, "summary.json", &pretty(&t.summary)?)?;
+        write(staging, "updates.csv", &csv_bytes("updates.csv", &t.updates)?)?;
+        write(staging, "requests.csv", &csv_bytes("requests.csv", &t.requests)?)?;
+        write(staging, "vehicles.csv", &csv_bytes("vehicles.csv", &t.vehicles)?)?;
+        if with_events {
+            write(staging, EVENTS_FILE, &events_jsonl(events)?)?;
+        }
+        Ok(())
+    })?;
+    Ok(t)
+}
+
+/// Reads a saved log, naming the file and line of the first bad event.
+///
+/// # Errors
+/// The file cannot be read, or a line is not an event.
+pub fn read_events(path: &Path) -> Result<Vec<Event>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            serde_json::from_str(l).map_err(|e| Error::Parse {
+                path: path.into(),
+                line: i + 1,
+                msg: crate::error::clip_middle(&e.to_string()),
+            })
+        })
+        .collect()
+}
+
+/// Keeps every batch and its solution for `--dump-batches`, and writes them as one folder at the end:
+/// `update-NNNNNN.instance.json` and `update-NNNNNN.solution.json`, re-checkable with `ridematch check`.
+#[derive(Debug, Default)]
+pub struct BatchDump {
+    files: Vec<(String, Vec<u8>)>,
+}
+
+impl BatchDump {
+    /// Writes the batches into `dir`.
+    ///
+    /// # Errors
+    /// A file that cannot be written (then `dir` is left as it was).
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+        Ok(write_dir(dir, |staging| self.files.iter().try_for_each(|(name, bytes)| write(staging, name, bytes)))?.1)
+    }
+}
+
+impl Observer for BatchDump {
+    fn batch(&mut self, update: usize, instance: &Instance, solution: &Solution) -> Result<(), Error> {
+        self.files.push((format!("update-{update:06}.instance.json"), pretty(instance.file())?));
+        self.files.push((format!("update-{update:06}.solution.json"), pretty(solution)?));
+        Ok(())
+    }
+}
+
+/// Pretty JSON with a final newline.
+fn pretty<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
+    let mut v = serde_json::to_vec_pretty(value).map_err(|e| Error::internal("JSON output", e.to_string()))?;
+    v.push(b'\n');
+    Ok(v)
+}

@@ -1,0 +1,727 @@
+//! The rolling-horizon loop (SIMULATION §1): requests revealed over time, a batch and a matcher call
+//! every Δ seconds, vehicles moving between updates. It reads like the timeline:
+//!
+//! 1. at each request time a shared request is revealed (its direct time frozen under the estimates in
+//!    force) and each private vehicle departs;
+//! 2. at each update `t_k = start + k·Δ`: open requests with `t_k > q_r` expire; the routing agent's
+//!    estimates rebuild the oracle; the batch is built from the open and held requests and every
+//!    vehicle's anchor (late commitments widened); the matcher's plans, checked, replace the old ones;
+//!    idle vehicles rebalance where the matcher asks; every vehicle's path is recomputed;
+//! 3. between updates vehicles drive link by link, serve their stops (waiting for `e_r`, dwelling).
+//!
+//! The run ends at the first update when every request is served or expired, every shared vehicle is
+//! empty and every private vehicle has arrived, or at the time cap. Everything is logged as
+//! [`Event`]s; the indicators come from the log.
+
+use crate::batch::{build_live_batch, LiveRequest, LiveVehicle};
+use crate::generate::{DemandModel, Gravity, OdSampler};
+use crate::matching::{Matcher, Settings};
+use crate::model::{Instance, NodeId, Solution, StopKind};
+use crate::network::{LoadedNetwork, RoadNetwork, TravelTimes};
+use crate::sim::demand::{draw_trips, DemandSpec, Trip};
+use crate::sim::events::{EndReason, Event, UpdateStatus, WallTime};
+use crate::sim::fleet::{Activity, FleetVehicle};
+use crate::sim::scenario::{OdModel, Placement, Scenario};
+use crate::sim::traffic::{AgentId, Arrival, Millis, Position, Traffic, TrafficMode, MS};
+use crate::units::Seconds;
+use crate::Error;
+use rand::distributions::{Distribution, WeightedIndex};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BinaryHeap};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Watches a run: sees every batch with its checked solution, and the progress. The simulator itself
+/// does no I/O; an observer may (the command line dumps batches and draws a progress bar).
+pub trait Observer {
+    /// Called after every matcher call with the update's index, batch and checked solution.
+    ///
+    /// # Errors
+    /// Any error stops the run with it.
+    fn batch(&mut self, _update: usize, _instance: &Instance, _solution: &Solution) -> Result<(), Error> {
+        Ok(())
+    }
+
+    /// Called after every update with the simulated time and the last reveal's time.
+    fn progress(&mut self, _now_s: Seconds, _last_reveal_s: Seconds) {}
+}
+
+/// An observer that watches nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Quiet;
+
+impl Observer for Quiet {}
+
+/// The matcher a scenario names, configured by its options. Unless the scenario asks for wall-clock
+/// limits, Alonso-Mora runs with `preset=deterministic` (work limits only) and no wall-clock option is
+/// accepted, so that a run is reproducible.
+///
+/// # Errors
+/// An unknown algorithm or option, or a wall-clock option without `matcher.wall_clock_limits = true`.
+pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> {
+    let mut items = scenario.option_items();
+    if !scenario.matcher.wall_clock_limits {
+        if let Some(k) =
+            scenario.matcher.options.keys().find(|k| k.ends_with("time_limit_s") || k.ends_with("budget_s"))
+        {
+            return Err(Error::invalid(
+                format!("matcher.options.{}", crate::error::clip(k)),
+                "a wall-clock limit makes a run irreproducible: set matcher.wall_clock_limits = true to use it",
+            ));
+        }
+        if scenario.matcher.algo == "alonso-mora" && !scenario.matcher.options.contains_key("preset") {
+            items.insert(0, "preset=deterministic".into());
+        }
+    }
+    let settings = Settings::parse(&items).map_err(|e| Error::invalid("matcher.options", e.to_string()))?;
+    crate::matching::by_name(&scenario.matcher.algo, &settings)
+        .map_err(|e| Error::invalid("matcher.algo", e.to_string()))
+}
+
+/// The demand a scenario describes on `network`, as OD slices.
+///
+/// # Errors
+/// `od = "network"` on a network without OD demand; no OD pair qualifies.
+pub fn demand_spec(scenario: &Scenario, network: &LoadedNetwork, free_flow: &TravelTimes) -> Result<DemandSpec, Error> {
+    let d = &scenario.demand;
+    let model =
+        match d.od {
+            OdModel::Gravity => DemandModel::Gravity(Gravity { scale_s: d.gravity_scale_s }),
+            OdModel::Uniform => DemandModel::Uniform,
+            OdModel::Network => DemandModel::Od(network.od.clone().ok_or_else(|| {
+                Error::invalid("demand.od", format!("network '{}' has no OD demand", scenario.network))
+            })?),
+        };
+    let sampler = OdSampler::new(&network.network, free_flow, &model).map_err(|e| e.within("demand.od"))?;
+    let (start, end) = scenario.loading_window()?;
+    let slices = ((end - start) as f64 / scenario.slice_s() as f64).ceil() as usize;
+    let weights = if d.slice_weights.is_empty() { vec![1.0; slices] } else { d.slice_weights.clone() };
+    let spec = DemandSpec {
+        cells: sampler.cells(),
+        start,
+        slice_s: scenario.slice_s(),
+        slices: weights,
+        trips: d.trips,
+        shared_share: d.shared_share,
+    };
+    spec.validate()?;
+    Ok(spec)
+}
+
+/// The network the traffic model drives on: capacities scaled by the scenario's factors.
+fn traffic_network(net: &RoadNetwork, scenario: &Scenario) -> Traffic {
+    let t = &scenario.traffic;
+    let mut scaled = net.clone();
+    scaled.scale_capacities(t.flow_capacity_factor);
+    let mut queue = t.queue;
+    // Flow scaling keeps the lanes (so the storage) unchanged; storage scales on its own.
+    queue.lane_capacity_vph *= t.flow_capacity_factor;
+    queue.vehicle_length_m /= t.storage_capacity_factor;
+    Traffic::new(&scaled, t.mode, queue, t.bpr)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Timer {
+    /// A shared request is revealed.
+    Reveal(u32),
+    /// A private vehicle departs.
+    Private(u32),
+    /// A vehicle's wait or dwell ends (valid while its generation is the one given).
+    Ready(u32, u64),
+}
+
+/// Who a traffic agent is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Who {
+    Vehicle(u32),
+    Private(u32),
+}
+
+/// A shared request's state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Status {
+    Open,
+    Assigned,
+    Onboard,
+    Served,
+    Expired,
+}
+
+#[derive(Clone, Debug)]
+struct SimRequest {
+    trip: Trip,
+    pax: u32,
+    direct_s: Seconds,
+    latest_departure: Seconds,
+    latest_arrival: Seconds,
+    status: Status,
+}
+
+/// The simulator's state.
+struct Sim<'a> {
+    scenario: &'a Scenario,
+    net: &'a RoadNetwork,
+    traffic: Traffic,
+    oracle: Arc<TravelTimes>,
+    trips: Vec<Trip>,
+    requests: BTreeMap<u32, SimRequest>,
+    fleet: Vec<FleetVehicle>,
+    who: Vec<Who>,
+    timers: BinaryHeap<Reverse<(Millis, u64, Timer)>>,
+    seq: u64,
+    events: Vec<Event>,
+    revealed_since_update: usize,
+    private_pending: usize,
+    wall: WallTime,
+}
+
+/// Runs `scenario` on `network` with `matcher` and returns the event log.
+///
+/// # Errors
+/// A scenario whose demand cannot be drawn on the network; an observer's error; an internal error (a
+/// matcher returning infeasible plans, an inconsistent state). Solver failures and limits are statuses
+/// of the update, never errors.
+pub fn simulate(
+    scenario: &Scenario,
+    network: &LoadedNetwork,
+    matcher: &dyn Matcher,
+    observer: &mut dyn Observer,
+) -> Result<Vec<Event>, Error> {
+    let started = Instant::now();
+    let net = &network.network;
+    let free_flow = Arc::new(network.oracle()?);
+    let spec = demand_spec(scenario, network, &free_flow)?;
+    let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+    demand_rng.set_stream(1);
+    let trips = draw_trips(&spec, &mut demand_rng)?;
+    let background = scenario.traffic.background && scenario.traffic.mode != TrafficMode::Off;
+    let shared_trips = trips.iter().filter(|t| t.shared).count();
+    let private_trips = if background { trips.len() - shared_trips } else { 0 };
+    let mut sim = Sim {
+        scenario,
+        net,
+        traffic: traffic_network(net, scenario),
+        oracle: Arc::clone(&free_flow),
+        trips,
+        requests: BTreeMap::new(),
+        fleet: Vec::new(),
+        who: Vec::new(),
+        timers: BinaryHeap::new(),
+        seq: 0,
+        events: Vec::new(),
+        revealed_since_update: 0,
+        private_pending: private_trips,
+        wall: WallTime::default(),
+    };
+    sim.events.push(Event::Start {
+        scenario: Box::new(scenario.clone()),
+        seed: scenario.seed,
+        version: env!("CARGO_PKG_VERSION").into(),
+        backend: ridematch_solvers::lp::ilp_backend().into(),
+        algorithm: matcher.name().into(),
+        fleet: scenario.fleet.size,
+        traffic: scenario.traffic.mode,
+        shared_trips,
+        private_trips,
+    });
+    sim.place_fleet(&spec)?;
+    for i in 0..sim.trips.len() {
+        let t = sim.trips[i];
+        if t.shared {
+            sim.timer(t.time * MS, Timer::Reveal(t.id));
+        } else if background {
+            sim.timer(t.time * MS, Timer::Private(t.id));
+        }
+    }
+    let (start, _) = scenario.loading_window()?;
+    let last_reveal = sim.trips.iter().filter(|t| t.shared).map(|t| t.time).max().unwrap_or(start);
+    let cap = last_reveal + (scenario.end_cap_h * 3600.0).round() as Seconds;
+    let delta = scenario.update_interval_s;
+    let mut k = 0usize;
+    let reason = loop {
+        let t_k = start + k as Seconds * delta;
+        sim.run_until(t_k * MS)?;
+        sim.update(k, t_k, matcher, observer)?;
+        observer.progress(t_k, last_reveal);
+        k += 1;
+        if t_k >= last_reveal && sim.finished() {
+            break EndReason::Finished;
+        }
+        if t_k >= cap {
+            break EndReason::TimeCap;
+        }
+    };
+    let end_ms = sim.traffic.now();
+    sim.log_traversals();
+    sim.log_partial_traversals(end_ms);
+    sim.wall.total_s = started.elapsed().as_secs_f64();
+    let gridlock_moves = sim.traffic.gridlock_moves();
+    sim.events.push(Event::End { t_ms: end_ms, reason, gridlock_moves, updates: k, wall: sim.wall });
+    Ok(sim.events)
+}
+
+impl Sim<'_> {
+    fn timer(&mut self, at: Millis, timer: Timer) {
+        self.seq += 1;
+        self.timers.push(Reverse((at, self.seq, timer)));
+    }
+
+    fn place_fleet(&mut self, spec: &DemandSpec) -> Result<(), Error> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.scenario.seed);
+        rng.set_stream(2);
+        let (nodes, weights): (Vec<usize>, Vec<f64>) = match self.scenario.fleet.placement {
+            Placement::Demand => {
+                let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+                for &(o, _, w) in &spec.cells {
+                    *by_origin.entry(o.index()).or_default() += w;
+                }
+                by_origin.into_iter().unzip()
+            }
+            Placement::Uniform => self.net.nodes().filter(|(_, n)| n.through).map(|(i, _)| (i.index(), 1.0)).unzip(),
+        };
+        let pick = WeightedIndex::new(&weights)
+            .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?;
+        for v in 0..self.scenario.fleet.size {
+            let node = nodes[pick.sample(&mut rng)];
+            let agent = self.traffic.add_agent(node);
+            self.who.push(Who::Vehicle(v as u32));
+            self.fleet.push(FleetVehicle::new(agent, self.scenario.fleet.capacity, node));
+            self.events.push(Event::Place { vehicle: v as u32, node: node as u32 });
+        }
+        Ok(())
+    }
+
+    /// Moves everything up to `until`: traffic events, arrivals, timers, in time order.
+    fn run_until(&mut self, until: Millis) -> Result<(), Error> {
+        loop {
+            let next_timer = self.timers.peek().map(|Reverse((t, _, _))| *t).filter(|&t| t <= until);
+            let stop = next_timer.unwrap_or(until);
+            let moved = Instant::now();
+            let arrival = self.traffic.advance(stop);
+            self.wall.traffic_s += moved.elapsed().as_secs_f64();
+            if let Some(a) = arrival {
+                self.on_arrival(a)?;
+                continue;
+            }
+            self.log_traversals();
+            match next_timer {
+                Some(_) => {
+                    let Some(Reverse((t, _, timer))) = self.timers.pop() else { unreachable!("peeked") };
+                    self.on_timer(t, timer)?;
+                }
+                None => return Ok(()),
+            }
+        }
+    }
+
+    fn log_traversals(&mut self) {
+        for tr in self.traffic.drain_traversals() {
+            let (vehicle, trip) = match self.who[tr.agent.0 as usize] {
+                Who::Vehicle(v) => (Some(v), None),
+                Who::Private(p) => (None, Some(p)),
+            };
+            self.events.push(Event::Link {
+                t_ms: tr.exited,
+                entered_ms: tr.entered,
+                link: tr.link as u32,
+                vehicle,
+                trip,
+                metres: self.net.link(tr.link).length_m as f64,
+                forced: tr.forced,
+            });
+        }
+    }
+
+    /// Vehicles on a link when the run ends: the share of the link covered, by free-flow progress.
+    fn log_partial_traversals(&mut self, end_ms: Millis) {
+        for (i, who) in self.who.clone().into_iter().enumerate() {
+            if let Position::OnLink { link, entered, earliest_exit } = self.traffic.position(AgentId(i as u32)) {
+                let share = if earliest_exit > entered {
+                    ((end_ms - entered) as f64 / (earliest_exit - entered) as f64).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                let (vehicle, trip) = match who {
+                    Who::Vehicle(v) => (Some(v), None),
+                    Who::Private(p) => (None, Some(p)),
+                };
+                self.events.push(Event::Link {
+                    t_ms: end_ms,
+                    entered_ms: entered,
+                    link: link as u32,
+                    vehicle,
+                    trip,
+                    metres: self.net.link(link).length_m as f64 * share,
+                    forced: false,
+                });
+            }
+        }
+    }
+
+    fn on_timer(&mut self, t: Millis, timer: Timer) -> Result<(), Error> {
+        match timer {
+            Timer::Reveal(id) => {
+                let trip = self.trips[id as usize];
+                let direct_s = self.oracle.tt(trip.origin, trip.destination).ok_or_else(|| {
+                    Error::internal("simulation", format!("trip {id}: destination unreachable from origin"))
+                })?;
+                let f = (self.scenario.flexibility_min * 60.0).round() as Seconds;
+                let r = SimRequest {
+                    trip,
+                    pax: self.scenario.demand.pax,
+                    direct_s,
+                    latest_departure: trip.time + f,
+                    latest_arrival: trip.time + direct_s + f,
+                    status: Status::Open,
+                };
+                self.events.push(Event::Reveal {
+                    t: trip.time,
+                    request: id,
+                    origin: trip.origin.0,
+                    destination: trip.destination.0,
+                    pax: r.pax,
+                    direct_s,
+                    latest_departure: r.latest_departure,
+                    latest_arrival: r.latest_arrival,
+                });
+                self.requests.insert(id, r);
+                self.revealed_since_update += 1;
+            }
+            Timer::Private(id) => {
+                let trip = self.trips[id as usize];
+                let path = self.path(trip.origin.index(), trip.destination.index())?;
+                let agent = self.traffic.add_agent(trip.origin.index());
+                self.who.push(Who::Private(id));
+                self.traffic.depart(agent, t, path);
+                self.events.push(Event::Depart { t_ms: t, trip: id });
+            }
+            Timer::Ready(v, generation) => {
+                if self.fleet[v as usize].generation == generation {
+                    self.fleet[v as usize].activity = Activity::Idle;
+                    self.proceed(v, t)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn on_arrival(&mut self, a: Arrival) -> Result<(), Error> {
+        match self.who[a.agent.0 as usize] {
+            Who::Private(trip) => {
+                self.log_traversals();
+                self.events.push(Event::Arrive { t_ms: a.time, trip });
+                self.private_pending -= 1;
+            }
+            Who::Vehicle(v) => {
+                self.log_traversals();
+                let veh = &mut self.fleet[v as usize];
+                veh.node = a.node;
+                veh.activity = Activity::Idle;
+                self.proceed(v, a.time)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn stop_node(&self, (key, kind): (u32, StopKind)) -> usize {
+        let t = &self.requests[&key].trip;
+        match kind {
+            StopKind::Pickup => t.origin.index(),
+            StopKind::Dropoff => t.destination.index(),
+        }
+    }
+
+    fn path(&self, from: usize, to: usize) -> Result<Vec<usize>, Error> {
+        self.oracle
+            .path(NodeId(from as u32), NodeId(to as u32))
+            .ok_or_else(|| Error::internal("simulation", format!("no path from node {from} to node {to}")))
+    }
+
+    /// An idle vehicle at its node at `now`: serves the stops there, then waits, dwells or drives on.
+    fn proceed(&mut self, v: u32, now: Millis) -> Result<(), Error> {
+        let dwell = self.scenario.dwell_s * MS;
+        loop {
+            let veh = &self.fleet[v as usize];
+            debug_assert_eq!(veh.activity, Activity::Idle);
+            let Some(&stop) = veh.plan.first() else { return Ok(()) };
+            let node = self.stop_node(stop);
+            if node != veh.node {
+                let path = self.path(veh.node, node)?;
+                let veh = &mut self.fleet[v as usize];
+                veh.activity = Activity::Driving { target: node };
+                self.traffic.depart(veh.agent, now, path);
+                return Ok(());
+            }
+            let (key, kind) = stop;
+            let r = &self.requests[&key];
+            let (earliest, origin, destination, direct_s) =
+                (r.trip.time * MS, r.trip.origin, r.trip.destination, r.direct_s);
+            if kind == StopKind::Pickup && now < earliest {
+                return self.ready_at(v, earliest, |until| Activity::Waiting { until });
+            }
+            let load: u32 = veh.onboard.iter().map(|k| self.requests[k].pax).sum::<u32>() + r.pax;
+            let r = self.requests.get_mut(&key).expect("a planned request is known");
+            let veh = &mut self.fleet[v as usize];
+            veh.plan.remove(0);
+            match kind {
+                StopKind::Pickup => {
+                    debug_assert_eq!(r.status, Status::Assigned);
+                    debug_assert!(load <= veh.capacity, "occupancy within capacity");
+                    r.status = Status::Onboard;
+                    veh.assigned.retain(|&k| k != key);
+                    veh.onboard.push(key);
+                    let direct_now_s = self.oracle.tt(origin, destination).unwrap_or(direct_s);
+                    self.events.push(Event::Pickup { t_ms: now, request: key, vehicle: v, direct_now_s });
+                }
+                StopKind::Dropoff => {
+                    debug_assert_eq!(r.status, Status::Onboard);
+                    r.status = Status::Served;
+                    veh.onboard.retain(|&k| k != key);
+                    self.events.push(Event::Dropoff { t_ms: now, request: key, vehicle: v });
+                }
+            }
+            if dwell > 0 {
+                return self.ready_at(v, now + dwell, |until| Activity::Dwelling { until });
+            }
+        }
+    }
+
+    fn ready_at(&mut self, v: u32, at: Millis, activity: impl Fn(Millis) -> Activity) -> Result<(), Error> {
+        let veh = &mut self.fleet[v as usize];
+        veh.generation += 1;
+        veh.activity = activity(at);
+        let generation = veh.generation;
+        self.timer(at, Timer::Ready(v, generation));
+        Ok(())
+    }
+
+    fn finished(&self) -> bool {
+        self.private_pending == 0
+            && self.timers.iter().all(|Reverse((_, _, t))| matches!(t, Timer::Ready(..)))
+            && self.requests.values().all(|r| matches!(r.status, Status::Served | Status::Expired))
+            && self.fleet.iter().all(FleetVehicle::is_empty)
+    }
+
+    /// The update at `t_k`.
+    fn update(
+        &mut self,
+        k: usize,
+        t_k: Seconds,
+        matcher: &dyn Matcher,
+        observer: &mut dyn Observer,
+    ) -> Result<(), Error> {
+        let new = std::mem::take(&mut self.revealed_since_update);
+        let mut expired = 0;
+        for (&key, r) in self.requests.iter_mut() {
+            if r.status == Status::Open && t_k > r.latest_departure {
+                r.status = Status::Expired;
+                expired += 1;
+                self.events.push(Event::Expire { t: t_k, request: key });
+            }
+        }
+        let rebuilt = Instant::now();
+        let link_times = self.rebuild_oracle()?;
+        self.wall.oracle_s += rebuilt.elapsed().as_secs_f64();
+
+        let matching = Instant::now();
+        let open = self.requests.values().filter(|r| r.status == Status::Open).count();
+        let (assigned, cost_s, solution_s, status) = if open == 0 {
+            (0, 0.0, 0.0, UpdateStatus::Idle)
+        } else {
+            self.match_batch(k, t_k, matcher, observer, &link_times)?
+        };
+        self.wall.matching_s += matching.elapsed().as_secs_f64();
+        self.events.push(Event::Update { t: t_k, open, new, assigned, expired, cost_s, solution_s, status });
+        self.replan_paths(t_k * MS)
+    }
+
+    /// The routing agent's estimates and the oracle built from them (kept when nothing changed).
+    fn rebuild_oracle(&mut self) -> Result<Vec<Seconds>, Error> {
+        let window = match self.scenario.traffic.estimate_window_s {
+            0 => self.scenario.update_interval_s,
+            w => w,
+        };
+        let times = self.traffic.estimates(window * MS);
+        if self.traffic.mode() != TrafficMode::Off {
+            self.oracle = Arc::new(TravelTimes::build(self.net, &times)?);
+        }
+        Ok(times)
+    }
+
+    fn live_state(&self, now_ms: Millis) -> (Vec<LiveRequest>, Vec<LiveVehicle>) {
+        let requests = self
+            .requests
+            .iter()
+            .filter(|(_, r)| matches!(r.status, Status::Open | Status::Assigned | Status::Onboard))
+            .map(|(&key, r)| LiveRequest {
+                key,
+                origin: r.trip.origin,
+                destination: r.trip.destination,
+                request_time: r.trip.time,
+                earliest_departure: r.trip.time,
+                latest_departure: r.latest_departure,
+                latest_arrival: r.latest_arrival,
+                pax: r.pax,
+                direct_s: r.direct_s,
+            })
+            .collect();
+        let vehicles = self
+            .fleet
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let (anchor, anchor_time) =
+                    v.anchor(self.traffic.position(v.agent), |l| self.net.link_ends(l).1.index(), now_ms);
+                LiveVehicle {
+                    key: i as u32,
+                    capacity: v.capacity,
+                    anchor: NodeId(anchor as u32),
+                    anchor_time,
+                    onboard: v.onboard.clone(),
+                    assigned: v.assigned.clone(),
+                    plan: v.plan.clone(),
+                }
+            })
+            .collect();
+        (requests, vehicles)
+    }
+
+    fn match_batch(
+        &mut self,
+        k: usize,
+        t_k: Seconds,
+        matcher: &dyn Matcher,
+        observer: &mut dyn Observer,
+        link_times: &[Seconds],
+    ) -> Result<(usize, f64, f64, UpdateStatus), Error> {
+        let (requests, vehicles) = self.live_state(t_k * MS);
+        let live = build_live_batch(
+            &self.scenario.network,
+            t_k,
+            self.scenario.dwell_s,
+            &requests,
+            &vehicles,
+            Arc::clone(&self.oracle),
+        )
+        .map_err(|e| Error::internal(format!("simulation update at {t_k} s"), e.to_string()))?;
+        for l in &live.lateness {
+            self.events.push(Event::Widen { t: t_k, request: l.request, kind: l.kind, late_s: l.late_s });
+        }
+        let _ = link_times;
+        let (solution, rebalancing, status) = match crate::matching::solve(matcher, &live.instance) {
+            Ok(sol) => {
+                let moves = rebalancing_moves(&sol);
+                let status = if limit_cut(&sol) { UpdateStatus::Cut } else { UpdateStatus::Ok };
+                (sol, moves, status)
+            }
+            Err(e) if e.kind() == crate::error::ErrorKind::Solver => {
+                let plans: Vec<_> = live.instance.vehicles().iter().map(|v| v.plan.clone()).collect();
+                let sol = crate::check::solution_from_plans(
+                    &live.instance,
+                    "status-quo",
+                    &plans,
+                    crate::routing::Holding::Own,
+                    Default::default(),
+                )
+                .map_err(|_| Error::internal("simulation", "the status quo of a valid batch is infeasible"))?;
+                (sol, Vec::new(), UpdateStatus::SolverFailure)
+            }
+            Err(e) => return Err(e.within(format!("simulation update at {t_k} s"))),
+        };
+        observer.batch(k, &live.instance, &solution)?;
+        // The plans, back in the simulator's keys.
+        let mut plans: Vec<Vec<(u32, StopKind)>> = vec![Vec::new(); self.fleet.len()];
+        for sv in &solution.vehicles {
+            let stops: Vec<_> =
+                sv.stops.iter().map(|s| crate::model::Stop { request: s.request, kind: s.kind }).collect();
+            plans[live.ids.vehicle_key(sv.id) as usize] = live.ids.plan_keys(&stops);
+        }
+        let mut assigned = 0;
+        for (v, plan) in plans.into_iter().enumerate() {
+            let veh = &mut self.fleet[v];
+            let mut held = Vec::new();
+            for &(key, kind) in &plan {
+                if kind != StopKind::Pickup {
+                    continue;
+                }
+                held.push(key);
+                let r = self.requests.get_mut(&key).expect("a planned request is known");
+                if r.status == Status::Open || !veh.assigned.contains(&key) {
+                    r.status = Status::Assigned;
+                    assigned += 1;
+                    self.events.push(Event::Assign { t: t_k, request: key, vehicle: v as u32 });
+                }
+            }
+            veh.assigned = held;
+            if veh.plan != plan {
+                veh.plan = plan;
+                if let Activity::Waiting { .. } = veh.activity {
+                    // The stop it waited for may have changed: decide again now.
+                    veh.generation += 1;
+                    veh.activity = Activity::Idle;
+                }
+            }
+        }
+        for (vid, node) in rebalancing {
+            let v = live.ids.vehicle_key(vid);
+            let veh = &self.fleet[v as usize];
+            if veh.plan.is_empty() && veh.is_empty() && veh.activity == Activity::Idle && veh.node != node.index() {
+                self.events.push(Event::Rebalance { t: t_k, vehicle: v, node: node.0 });
+                let path = self.path(veh.node, node.index())?;
+                let veh = &mut self.fleet[v as usize];
+                veh.activity = Activity::Driving { target: node.index() };
+                self.traffic.depart(veh.agent, t_k * MS, path);
+            }
+        }
+        Ok((assigned, solution.timing.cost_s, solution.timing.solution_s, status))
+    }
+
+    /// Every vehicle's remaining path recomputed from its anchor under the new estimates; idle vehicles
+    /// with a plan set off.
+    fn replan_paths(&mut self, now: Millis) -> Result<(), Error> {
+        for v in 0..self.fleet.len() {
+            let veh = &self.fleet[v];
+            match veh.activity {
+                Activity::Idle => self.proceed(v as u32, now)?,
+                Activity::Driving { target } => {
+                    let next = veh.plan.first().map(|&s| self.stop_node(s));
+                    // A rebalancing drive gives way to a plan; a drive to a stop follows the plan's first stop.
+                    let goal = next.unwrap_or(target);
+                    let position = self.traffic.position(veh.agent);
+                    let from = match position {
+                        Position::OnLink { link, .. } => self.net.link_ends(link).1.index(),
+                        Position::Departing { node, .. } | Position::AtNode(node) => node,
+                    };
+                    let rest = self.path(from, goal)?;
+                    let veh = &mut self.fleet[v];
+                    veh.activity = Activity::Driving { target: goal };
+                    self.traffic.reroute(veh.agent, rest);
+                }
+                Activity::Waiting { .. } | Activity::Dwelling { .. } => {}
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Whether a limit cut the matcher's call, from its details (`cut`, `budget_cuts`, `wall_clock_cut`).
+fn limit_cut(sol: &Solution) -> bool {
+    let d = &sol.details;
+    let set = |k: &str| {
+        d.get(k).is_some_and(|v| !(v.is_null() || v == &serde_json::json!([]) || v == &serde_json::json!(false)))
+    };
+    set("cut") || set("budget_cuts") || set("wall_clock_cut") || set("ilp_cuts")
+}
+
+/// The rebalancing moves a matcher asked for (`details.rebalancing`, `[vehicle, node]` pairs).
+fn rebalancing_moves(sol: &Solution) -> Vec<(crate::model::VehicleId, NodeId)> {
+    sol.details
+        .get("rebalancing")
+        .and_then(|v| serde_json::from_value::<Vec<[u32; 2]>>(v.clone()).ok())
+        .unwrap_or_default()
+        .into_iter()
+        .map(|[v, n]| (crate::model::VehicleId(v), NodeId(n)))
+        .collect()
+}

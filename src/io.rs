@@ -5,7 +5,7 @@
 //!
 //! A UTF-8 byte-order mark at the start of a JSON file is skipped.
 
-use crate::model::{Instance, InstanceFile, Solution, SOLUTION_FORMAT, SOLUTION_VERSION};
+use crate::model::{Instance, InstanceFile, Seconds, Solution, MAX_LINK_TIME_S, SOLUTION_FORMAT, SOLUTION_VERSION};
 use crate::network::{NetSpec, TravelTimes};
 use crate::Error;
 use serde::de::DeserializeOwned;
@@ -82,15 +82,65 @@ pub fn oracle_for(spec: &str) -> Result<Arc<TravelTimes>, Error> {
     Ok(Arc::new(net.oracle()?))
 }
 
-/// Reads and validates an instance file, building its network's oracle.
+/// Builds the oracle of NET spec `spec` under `times`, one time per link in
+/// [`crate::network::RoadNetwork::links`] order (an instance file's `link_times_s`): with
+/// [`TravelTimes::build`] when given, else the free-flow oracle. For the simulator, which rebuilds its
+/// oracle from link-time estimates, and for [`load_instance`].
+///
+/// Complexity: that of [`TravelTimes::build`], `O(n · m log n)`, plus `O(m)` for the checks.
+///
+/// # Errors
+/// [`Error::Invalid`] under the instance file's field names: `network` for a bad spec, a network that
+/// cannot be loaded or whose free-flow paths overflow (the network's own message after it);
+/// `link_times_s` for a count other than the network's link count (`838 times for 839 links of network
+/// 'downtown'`) or, under these times, a shortest path too long for the oracle's tables; `link_times_s[i]`
+/// for a time below 0 or above [`MAX_LINK_TIME_S`] (every such time is listed, in an [`Error::Many`]).
+///
+/// ```
+/// use ridematch::io::oracle_with_link_times;
+/// use ridematch::model::NodeId;
+/// let slow = oracle_with_link_times("grid:1x3", Some(&[50, 50, 50, 50])).unwrap();
+/// assert_eq!(slow.tt(NodeId(0), NodeId(2)), Some(100));
+/// let e = oracle_with_link_times("grid:1x3", Some(&[50])).unwrap_err();
+/// assert_eq!(e.to_string(), "link_times_s: 1 times for 4 links of network 'grid:1x3'");
+/// ```
+pub fn oracle_with_link_times(spec: &str, times: Option<&[Seconds]>) -> Result<Arc<TravelTimes>, Error> {
+    let network = |e: Error| Error::invalid("network", e.to_string());
+    let loaded = NetSpec::parse(spec).and_then(|s| s.load()).map_err(network)?;
+    let Some(times) = times else {
+        return loaded.oracle().map(Arc::new).map_err(network);
+    };
+    let links = loaded.network.link_count();
+    if times.len() != links {
+        let msg = format!("{} times for {links} links of network '{}'", times.len(), crate::error::clip(spec));
+        return Err(Error::invalid("link_times_s", msg));
+    }
+    let out_of_range = times.iter().enumerate().filter(|(_, t)| !(0..=MAX_LINK_TIME_S).contains(*t));
+    Error::from_problems(
+        out_of_range
+            .map(|(i, t)| {
+                let why = if *t < 0 { "is negative" } else { "is over a day" };
+                Error::invalid(format!("link_times_s[{i}]"), format!("{t} s {why} (0 to {MAX_LINK_TIME_S} s)"))
+            })
+            .collect(),
+    )?;
+    TravelTimes::build(&loaded.network, times).map(Arc::new).map_err(|e| match e {
+        e @ Error::PathOverflow { .. } => {
+            Error::invalid("link_times_s", format!("under these times, {}", loaded.name_path_overflow(e)))
+        }
+        e => network(e),
+    })
+}
+
+/// Reads and validates an instance file, building its oracle from its `link_times_s` when it has them
+/// ([`oracle_with_link_times`]), else the free-flow oracle of its network.
 ///
 /// # Errors
 /// Any problem, with the file's name in front.
 pub fn load_instance(path: &Path) -> Result<Instance, Error> {
     let file: InstanceFile = read_json(path)?;
     // The network's own error may name a TNTP file or folder; the instance file and field come first.
-    let oracle = oracle_for(&file.network)
-        .map_err(|e| Error::InFile { path: path.into(), source: Box::new(Error::invalid("network", e.to_string())) })?;
+    let oracle = oracle_with_link_times(&file.network, file.link_times_s.as_deref()).map_err(|e| e.in_file(path))?;
     Instance::new(file, oracle).map_err(|e| e.in_file(path))
 }
 

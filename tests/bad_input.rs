@@ -269,6 +269,18 @@ fn network_without_long_enough_trips_is_rejected() {
     );
 }
 
+/// A congested batch's link times (`link_times_s`, version 2): the fixtures are `valid.json` at version 2
+/// with 24 link times of 20 s (grid:3x3's free flow), one of them or their count wrong.
+#[test]
+fn bad_link_times_in_an_instance_are_rejected() {
+    rejects_instance("link_times_count.json", &["link_times_s: 23 times for 24 links of network 'grid:3x3'"]);
+    rejects_instance("link_times_negative.json", &["link_times_s[5]: -20 s is negative (0 to 86400 s)"]);
+    rejects_instance(
+        "link_times_float.json",
+        &["link_times_s[7]: invalid type: floating point `20.5`, expected i64", "line 5"],
+    );
+}
+
 // --- Command-line values. -------------------------------------------------------------------------
 
 #[test]

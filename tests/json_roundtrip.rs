@@ -7,7 +7,7 @@ use ridematch::generate::{generate_batch, BatchConfig, DemandModel, OdSampler};
 use ridematch::io::{load_instance, load_solution, parse_json, read_json, write_json};
 use ridematch::model::{
     InstanceFile, NodeId, Request, RequestId, Solution, SolutionStop, SolutionVehicle, Stop, StopKind, Timing, Vehicle,
-    VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION, SOLUTION_FORMAT, SOLUTION_VERSION,
+    VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION_FREE_FLOW, SOLUTION_FORMAT, SOLUTION_VERSION,
 };
 use ridematch::network::{grid, TravelTimes};
 use ridematch::routing::Holding;
@@ -91,17 +91,11 @@ fn instance_file() -> impl Strategy<Value = InstanceFile> {
         any::<i64>(),
         prop::collection::vec(request(), 0..5),
         prop::collection::vec(vehicle(), 0..4),
+        prop::option::of(prop::collection::vec(any::<i64>(), 0..6)),
         meta(),
     )
-        .prop_map(|(format, version, network, now, dwell_s, requests, vehicles, meta)| InstanceFile {
-            format,
-            version,
-            network,
-            now,
-            dwell_s,
-            requests,
-            vehicles,
-            meta,
+        .prop_map(|(format, version, network, now, dwell_s, requests, vehicles, link_times_s, meta)| {
+            InstanceFile { format, version, network, now, dwell_s, requests, vehicles, link_times_s, meta }
         })
 }
 
@@ -182,7 +176,9 @@ fn generated_instance_and_solution_round_trip_through_files() {
     assert_eq!(loaded.file(), inst.file());
     let raw: Value = read_json(&ipath).unwrap();
     assert_eq!(raw["format"], INSTANCE_FORMAT);
-    assert_eq!(raw["version"], INSTANCE_VERSION);
+    // Without link times the file keeps version 1, which builds that know only version 1 still read.
+    assert_eq!(raw["version"], INSTANCE_VERSION_FREE_FLOW);
+    assert!(raw.get("link_times_s").is_none());
 
     let plans: Vec<Vec<Stop>> = inst.vehicles().iter().map(|v| v.plan.clone()).collect();
     let timing = Timing { cost_s: 0.1, solution_s: 1.0 / 3.0, total_s: 0.1 + 1.0 / 3.0 };

@@ -8,7 +8,10 @@ mod live;
 
 pub use live::{build_live_batch, IdMap, Lateness, LiveBatch, LiveRequest, LiveVehicle};
 
-use crate::model::{Instance, InstanceFile, RequestId, Seconds, VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION};
+use crate::model::{
+    Instance, InstanceFile, RequestId, Seconds, VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION,
+    INSTANCE_VERSION_FREE_FLOW,
+};
 use crate::network::TravelTimes;
 use crate::routing::schedule;
 use crate::units::MAX_ABS_TIME;
@@ -56,8 +59,19 @@ impl Instance {
         if file.format != INSTANCE_FORMAT {
             bad("format".into(), format!("expected '{INSTANCE_FORMAT}', found '{}'", crate::error::clip(&file.format)));
         }
-        if file.version != INSTANCE_VERSION {
-            bad("version".into(), format!("this build reads version {INSTANCE_VERSION}, found {}", file.version));
+        if !(INSTANCE_VERSION_FREE_FLOW..=INSTANCE_VERSION).contains(&file.version) {
+            bad(
+                "version".into(),
+                format!(
+                    "this build reads versions {INSTANCE_VERSION_FREE_FLOW} to {INSTANCE_VERSION}, found {}",
+                    file.version
+                ),
+            );
+        } else if file.version < INSTANCE_VERSION && file.link_times_s.is_some() {
+            bad(
+                "link_times_s".into(),
+                format!("link times need version {INSTANCE_VERSION}, but the file says version {}", file.version),
+            );
         }
         let time_ok = |t: Seconds| (-MAX_ABS_TIME..=MAX_ABS_TIME).contains(&t);
         if !time_ok(file.now) {

@@ -3,7 +3,7 @@
 use super::demand::OdSampler;
 use crate::model::{
     Instance, InstanceFile, NodeId, Request, RequestId, Seconds, Stop, Vehicle, VehicleId, INSTANCE_FORMAT,
-    INSTANCE_VERSION,
+    INSTANCE_VERSION_FREE_FLOW,
 };
 use crate::network::TravelTimes;
 use crate::Error;
@@ -179,12 +179,13 @@ pub fn generate_batch(
     meta.insert("ridematch_version".into(), serde_json::json!(env!("CARGO_PKG_VERSION")));
     let file = InstanceFile {
         format: INSTANCE_FORMAT.into(),
-        version: INSTANCE_VERSION,
+        version: INSTANCE_VERSION_FREE_FLOW,
         network: network_spec.into(),
         now: cfg.now,
         dwell_s: 0,
         requests,
         vehicles,
+        link_times_s: None,
         meta,
     };
     Instance::new(file, Arc::clone(oracle))

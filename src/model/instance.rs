@@ -2,7 +2,7 @@
 
 use super::request::{Request, StopKind, Vehicle};
 use crate::ids::{NodeId, RequestId, VehicleId};
-use crate::network::TravelTimes;
+use crate::network::{TravelTimes, MAX_ALL_PAIRS_NODES};
 use crate::units::Seconds;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -10,8 +10,19 @@ use std::sync::Arc;
 
 /// The `format` tag of an instance file.
 pub const INSTANCE_FORMAT: &str = "ridematch-instance";
-/// The instance file version this build reads and writes.
-pub const INSTANCE_VERSION: u32 = 1;
+/// The newest instance file version, which this build writes for a file with link times
+/// (`link_times_s`, added in version 2). This build reads versions
+/// [`INSTANCE_VERSION_FREE_FLOW`]`..=INSTANCE_VERSION`.
+pub const INSTANCE_VERSION: u32 = 2;
+/// The version of a file without link times, whose oracle is the free-flow one: version 1, which this
+/// build still writes for such a file (so builds that know only version 1 keep reading it) and reads.
+/// A version-1 file with `link_times_s` is refused.
+pub const INSTANCE_VERSION_FREE_FLOW: u32 = 1;
+/// Largest time an instance file may give a link (`link_times_s`): a day. With at most
+/// [`MAX_ALL_PAIRS_NODES`] nodes a shortest path has fewer links than that, so no path time under
+/// such link times can overflow the oracle's tables (checked below, at compile time).
+pub const MAX_LINK_TIME_S: Seconds = 86_400;
+const _: () = assert!(MAX_LINK_TIME_S * (MAX_ALL_PAIRS_NODES as Seconds) < u32::MAX as Seconds);
 
 /// A batch problem as stored in a file: the update time, the network it lives on, every request any
 /// vehicle holds or the pool offers, and the vehicles with their states.
@@ -22,7 +33,7 @@ pub const INSTANCE_VERSION: u32 = 1;
 pub struct InstanceFile {
     /// Always [`INSTANCE_FORMAT`].
     pub format: String,
-    /// Always [`INSTANCE_VERSION`].
+    /// [`INSTANCE_VERSION_FREE_FLOW`] (1) or [`INSTANCE_VERSION`] (2); `link_times_s` needs 2.
     pub version: u32,
     /// The NET spec of the road network (`downtown`, `grid:RxC`, `tntp:DIR`).
     pub network: String,
@@ -35,36 +46,62 @@ pub struct InstanceFile {
     pub requests: Vec<Request>,
     /// Vehicles; `vehicles[i].id` must be `i`.
     pub vehicles: Vec<Vehicle>,
+    /// The link times in force when the batch was built, one whole-second time per link in
+    /// [`crate::network::RoadNetwork::links`] order, each in `0..=`[`MAX_LINK_TIME_S`] (0 because a
+    /// TNTP connector is free at free flow; times below free flow are accepted). The oracle is built from
+    /// them ([`crate::io::oracle_with_link_times`]); absent, it is the free-flow oracle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_times_s: Option<Vec<Seconds>>,
     /// Provenance (generator, seed, parameters); not interpreted.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub meta: BTreeMap<String, serde_json::Value>,
 }
 
 impl InstanceFile {
-    /// A file of the current format and version, with no dwell and no provenance.
+    /// A free-flow file ([`INSTANCE_VERSION_FREE_FLOW`], no link times), with no dwell and no provenance.
     pub fn new(network: impl Into<String>, now: Seconds, requests: Vec<Request>, vehicles: Vec<Vehicle>) -> Self {
         InstanceFile {
             format: INSTANCE_FORMAT.into(),
-            version: INSTANCE_VERSION,
+            version: INSTANCE_VERSION_FREE_FLOW,
             network: network.into(),
             now,
             dwell_s: 0,
             requests,
             vehicles,
+            link_times_s: None,
             meta: BTreeMap::new(),
         }
+    }
+
+    /// The same file with `link_times_s` set (or removed, for `None`) and the version that holds it:
+    /// [`INSTANCE_VERSION`] with link times, [`INSTANCE_VERSION_FREE_FLOW`] without.
+    ///
+    /// The oracle an [`Instance`] is built with must come from these times (as
+    /// [`crate::io::load_instance`] builds it); [`Instance::new`] cannot tell.
+    ///
+    /// ```
+    /// use ridematch::model::{InstanceFile, INSTANCE_VERSION, INSTANCE_VERSION_FREE_FLOW};
+    /// let file = InstanceFile::new("grid:1x2", 0, vec![], vec![]).with_link_times(Some(vec![7, 7]));
+    /// assert_eq!((file.version, file.link_times_s.as_deref()), (INSTANCE_VERSION, Some(&[7, 7][..])));
+    /// assert_eq!(file.with_link_times(None).version, INSTANCE_VERSION_FREE_FLOW);
+    /// ```
+    pub fn with_link_times(self, link_times_s: Option<Vec<Seconds>>) -> Self {
+        let version = if link_times_s.is_some() { INSTANCE_VERSION } else { INSTANCE_VERSION_FREE_FLOW };
+        InstanceFile { version, link_times_s, ..self }
     }
 }
 
 /// A validated batch instance with its travel-time oracle.
 ///
 /// Built by [`Instance::new`] (the validation lives in [`crate::batch`], above the schedule checker it
-/// uses, so that this module depends only on ids, units and the network), which rejects (naming the id and the value): a wrong format or version;
+/// uses, so that this module depends only on ids, units and the network), which rejects (naming the id and the value): a wrong format or version, or link times in a
+/// version-1 file;
 /// ids that are not dense; unknown nodes; `q_r < e_r`; `l_r < e_r + H_r`; a destination unreachable
 /// from its origin; `pax = 0`; capacity 0; an onboard load over capacity; a request held by two vehicles
 /// or twice; an anchor time before `now`; an existing plan that is infeasible or does not serve exactly
 /// the vehicle's onboard and assigned requests; times beyond ±[`crate::units::MAX_ABS_TIME`]; a negative
-/// dwell.
+/// dwell. The oracle must be the one of the file's `link_times_s` when it has them (the values are
+/// checked against the network where the oracle is built: [`crate::io::oracle_with_link_times`]).
 #[derive(Clone, Debug)]
 pub struct Instance {
     file: InstanceFile,

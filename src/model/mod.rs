@@ -7,6 +7,8 @@ mod solution;
 
 pub use crate::ids::{NodeId, RequestId, VehicleId};
 pub use crate::units::{round_to_i64, Metres, Seconds, MAX_ABS_TIME};
-pub use instance::{Instance, InstanceFile, INSTANCE_FORMAT, INSTANCE_VERSION};
+pub use instance::{
+    Instance, InstanceFile, INSTANCE_FORMAT, INSTANCE_VERSION, INSTANCE_VERSION_FREE_FLOW, MAX_LINK_TIME_S,
+};
 pub use request::{Request, Stop, StopKind, Vehicle};
 pub use solution::{Solution, SolutionStop, SolutionVehicle, Timing, SOLUTION_FORMAT, SOLUTION_VERSION};

@@ -147,7 +147,13 @@ impl LoadedNetwork {
     /// # Errors
     /// As [`TravelTimes::free_flow`].
     pub fn oracle(&self) -> Result<TravelTimes, Error> {
-        TravelTimes::free_flow(&self.network).map_err(|e| match (e, &self.net_file) {
+        TravelTimes::free_flow(&self.network).map_err(|e| self.name_path_overflow(e))
+    }
+
+    /// `e` unchanged, unless it is an [`Error::PathOverflow`] and the network came from a TNTP net file:
+    /// then the path is named by 1-based TNTP node numbers and the file.
+    pub(crate) fn name_path_overflow(&self, e: Error) -> Error {
+        match (e, &self.net_file) {
             (Error::PathOverflow { from, to, limit }, Some(file)) => Error::invalid(
                 file.display().to_string(),
                 format!(
@@ -158,6 +164,6 @@ impl LoadedNetwork {
                 ),
             ),
             (e, _) => e,
-        })
+        }
     }
 }

@@ -394,9 +394,10 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             &mut self,
             k: usize,
             inst: &ridematch::model::Instance,
+            times: Option<&[i64]>,
             sol: &ridematch::model::Solution,
         ) -> Result<(), ridematch::Error> {
-            self.dump.as_mut().map_or(Ok(()), |d| d.batch(k, inst, sol))
+            self.dump.as_mut().map_or(Ok(()), |d| d.batch(k, inst, times, sol))
         }
         fn progress(&mut self, now_s: i64, last_reveal_s: i64) {
             if let Some(bar) = &self.bar {

@@ -5,6 +5,7 @@
 use crate::io::write_dir;
 use crate::model::{Instance, Solution};
 use crate::sim::{tables, Event, Observer, Tables};
+use crate::units::Seconds;
 use crate::Error;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -95,8 +96,15 @@ impl BatchDump {
 }
 
 impl Observer for BatchDump {
-    fn batch(&mut self, update: usize, instance: &Instance, solution: &Solution) -> Result<(), Error> {
-        self.files.push((format!("update-{update:06}.instance.json"), pretty(instance.file())?));
+    fn batch(
+        &mut self,
+        update: usize,
+        instance: &Instance,
+        link_times: Option<&[Seconds]>,
+        solution: &Solution,
+    ) -> Result<(), Error> {
+        let file = instance.file().clone().with_link_times(link_times.map(<[Seconds]>::to_vec));
+        self.files.push((format!("update-{update:06}.instance.json"), pretty(&file)?));
         self.files.push((format!("update-{update:06}.solution.json"), pretty(solution)?));
         Ok(())
     }

@@ -36,11 +36,18 @@ use std::time::Instant;
 /// Watches a run: sees every batch with its checked solution, and the progress. The simulator itself
 /// does no I/O; an observer may (the command line dumps batches and draws a progress bar).
 pub trait Observer {
-    /// Called after every matcher call with the update's index, batch and checked solution.
+    /// Called after every matcher call with the update's index, batch, the link times in force (`None`
+    /// with `traffic = "off"`: free flow) and the checked solution.
     ///
     /// # Errors
     /// Any error stops the run with it.
-    fn batch(&mut self, _update: usize, _instance: &Instance, _solution: &Solution) -> Result<(), Error> {
+    fn batch(
+        &mut self,
+        _update: usize,
+        _instance: &Instance,
+        _link_times: Option<&[Seconds]>,
+        _solution: &Solution,
+    ) -> Result<(), Error> {
         Ok(())
     }
 
@@ -609,7 +616,6 @@ impl Sim<'_> {
         for l in &live.lateness {
             self.events.push(Event::Widen { t: t_k, request: l.request, kind: l.kind, late_s: l.late_s });
         }
-        let _ = link_times;
         let (solution, rebalancing, status) = match crate::matching::solve(matcher, &live.instance) {
             Ok(sol) => {
                 let moves = rebalancing_moves(&sol);
@@ -630,7 +636,8 @@ impl Sim<'_> {
             }
             Err(e) => return Err(e.within(format!("simulation update at {t_k} s"))),
         };
-        observer.batch(k, &live.instance, &solution)?;
+        let times = (self.traffic.mode() != TrafficMode::Off).then_some(link_times);
+        observer.batch(k, &live.instance, times, &solution)?;
         // The plans, back in the simulator's keys.
         let mut plans: Vec<Vec<(u32, StopKind)>> = vec![Vec::new(); self.fleet.len()];
         for sv in &solution.vehicles {

@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 /// The log's file name in a run's folder.
 pub const EVENTS_FILE: &str = "events.jsonl";
 
-fn csv_bytes<T: Serialize>(name: &str, rows: &[T]) -> Result<Vec<u8>, Error> {
+/// Rows as CSV bytes with a header.
+pub(crate) fn csv_bytes<T: Serialize>(name: &str, rows: &[T]) -> Result<Vec<u8>, Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r).map_err(|e| Error::internal(name.to_string(), e.to_string()))?;
@@ -21,7 +22,8 @@ fn csv_bytes<T: Serialize>(name: &str, rows: &[T]) -> Result<Vec<u8>, Error> {
     w.into_inner().map_err(|e| Error::internal(name.to_string(), e.to_string()))
 }
 
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), Error> {
+/// Writes `bytes` to `dir/name`.
+pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), Error> {
     let path = dir.join(name);
     std::fs::write(&path, bytes).map_err(|source| Error::Io { path, source })
 }
@@ -45,17 +47,22 @@ pub fn events_jsonl(events: &[Event]) -> Result<Vec<u8>, Error> {
 /// # Errors
 /// A log the indicators refuse, or a file that cannot be written (then `dir` is left as it was).
 pub fn write_run(dir: &Path, events: &[Event], with_events: bool) -> Result<Tables, Error> {
+    Ok(write_dir(dir, |staging| write_run_into(staging, events, with_events))?.0)
+}
+
+/// The files of a run written into the folder `staging` (which exists), as [`write_run`] does.
+///
+/// # Errors
+/// A log the indicators refuse, or a file that cannot be written.
+pub fn write_run_into(staging: &Path, events: &[Event], with_events: bool) -> Result<Tables, Error> {
     let t = tables(events)?;
-    write_dir(dir, |staging| {
-        write(staging, "summary.json", &pretty(&t.summary)?)?;
-        write(staging, "updates.csv", &csv_bytes("updates.csv", &t.updates)?)?;
-        write(staging, "requests.csv", &csv_bytes("requests.csv", &t.requests)?)?;
-        write(staging, "vehicles.csv", &csv_bytes("vehicles.csv", &t.vehicles)?)?;
-        if with_events {
-            write(staging, EVENTS_FILE, &events_jsonl(events)?)?;
-        }
-        Ok(())
-    })?;
+    write(staging, "summary.json", &pretty(&t.summary)?)?;
+    write(staging, "updates.csv", &csv_bytes("updates.csv", &t.updates)?)?;
+    write(staging, "requests.csv", &csv_bytes("requests.csv", &t.requests)?)?;
+    write(staging, "vehicles.csv", &csv_bytes("vehicles.csv", &t.vehicles)?)?;
+    if with_events {
+        write(staging, EVENTS_FILE, &events_jsonl(events)?)?;
+    }
     Ok(t)
 }
 
@@ -111,7 +118,7 @@ impl Observer for BatchDump {
 }
 
 /// Pretty JSON with a final newline.
-fn pretty<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
+pub(crate) fn pretty<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
     let mut v = serde_json::to_vec_pretty(value).map_err(|e| Error::internal("JSON output", e.to_string()))?;
     v.push(b'\n');
     Ok(v)

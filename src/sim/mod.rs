@@ -12,6 +12,7 @@ pub mod fleet;
 pub mod indicators;
 pub mod run;
 pub mod scenario;
+pub mod toml_file;
 pub mod traffic;
 
 pub use events::Event;

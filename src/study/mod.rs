@@ -4,5 +4,6 @@
 
 pub mod gap;
 pub mod stats;
+pub mod sweep;
 pub mod tu;
 pub mod tu_report;

@@ -11,12 +11,12 @@ mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use ridematch::matching::alonso_mora::{AlonsoMora, AlonsoMoraConfig};
-use ridematch::matching::Matcher;
+use ridematch::matching::{Budget, Matcher};
 use ridematch::model::Instance;
 use std::hint::black_box;
 
 fn report(name: &str, am: &AlonsoMora, inst: &Instance) {
-    let out = am.run(inst).unwrap();
+    let out = am.run(inst, &Budget::unlimited()).unwrap();
     let d = &out.details["alonso_mora"];
     eprintln!(
         "{name} [{}]: requests {} (must {}), trips {} {}, budget cuts {}, rv {:.3} s, rtv {:.3} s, ilp {:.3} s \
@@ -49,7 +49,7 @@ fn cases(c: &mut Criterion) {
     ] {
         let am = AlonsoMora::new(config);
         report(name, &am, &inst);
-        g.bench_function(name, |b| b.iter(|| am.run(black_box(&inst)).unwrap()));
+        g.bench_function(name, |b| b.iter(|| am.run(black_box(&inst), &Budget::unlimited()).unwrap()));
     }
     g.finish();
 }

@@ -11,12 +11,12 @@ mod common;
 use criterion::{criterion_group, criterion_main, Criterion};
 use ridematch::matching::gmomatch::{GmoConfig, GmoMatch};
 use ridematch::matching::simonetto::{paper_config, Simonetto};
-use ridematch::matching::Matcher;
+use ridematch::matching::{Budget, Matcher};
 use ridematch::model::Instance;
 use std::hint::black_box;
 
 fn report(name: &str, m: &dyn Matcher, inst: &Instance) {
-    let out = m.run(inst).unwrap();
+    let out = m.run(inst, &Budget::unlimited()).unwrap();
     let served = out.plans.iter().flatten().filter(|s| s.kind == ridematch::model::StopKind::Pickup).count();
     eprintln!(
         "{name}: cost {:.2} ms, solution {:.2} ms, pickups in plans {served}",
@@ -36,7 +36,7 @@ fn cases(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper");
     for (name, m) in [("gmomatch", &gmo as &dyn Matcher), ("simonetto", &smg)] {
         report(&format!("paper/{name}"), m, &paper);
-        g.bench_function(name, |b| b.iter(|| m.run(black_box(&paper)).unwrap()));
+        g.bench_function(name, |b| b.iter(|| m.run(black_box(&paper), &Budget::unlimited()).unwrap()));
     }
     g.finish();
     let mut g = c.benchmark_group("city");
@@ -48,7 +48,7 @@ fn cases(c: &mut Criterion) {
         ("simonetto/k=unlimited", &smg),
     ] {
         report(&format!("city/{name}"), m, &city);
-        g.bench_function(name, |b| b.iter(|| m.run(black_box(&city)).unwrap()));
+        g.bench_function(name, |b| b.iter(|| m.run(black_box(&city), &Budget::unlimited()).unwrap()));
     }
     g.finish();
 }

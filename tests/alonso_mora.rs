@@ -22,7 +22,7 @@ use ridematch::matching::alonso_mora::{
     Fixing, IlpLimits, Selection, TripEdge, TripProblem, MAX_C_KO,
 };
 use ridematch::matching::exact::{Exact, ExactConfig, Objective};
-use ridematch::matching::{solve, Matcher, Settings};
+use ridematch::matching::{solve, Budget, Matcher, Settings};
 use ridematch::model::{Instance, RequestId, Seconds, Solution, Stop, VehicleId};
 use ridematch::network::downtown;
 use ridematch::routing::{best_route, check_plan, Holding, PlanView, RouteCost};
@@ -407,7 +407,7 @@ fn deterministic() {
     let cfg = BatchConfig { vehicles: 20, requests: 30, capacity: 4, enroute: 0.5, seed: 7, ..BatchConfig::default() };
     let inst = generate_batch(&net.spec, &net.oracle, &net.gravity, &cfg).unwrap();
     let am = AlonsoMora::new(AlonsoMoraConfig { rtv_time_budget_s: None, ..AlonsoMoraConfig::default() });
-    let (a, b) = (am.run(&inst).unwrap(), am.run(&inst).unwrap());
+    let (a, b) = (am.run(&inst, &Budget::unlimited()).unwrap(), am.run(&inst, &Budget::unlimited()).unwrap());
     assert_eq!(a.plans, b.plans);
     assert_eq!(a.rebalancing, b.rebalancing);
 }

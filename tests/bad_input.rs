@@ -523,7 +523,11 @@ impl ridematch::matching::Matcher for Broken {
         "broken"
     }
 
-    fn run(&self, inst: &ridematch::model::Instance) -> Result<ridematch::matching::MatchOutcome, ridematch::Error> {
+    fn run(
+        &self,
+        inst: &ridematch::model::Instance,
+        _budget: &ridematch::matching::Budget,
+    ) -> Result<ridematch::matching::MatchOutcome, ridematch::Error> {
         Ok(ridematch::matching::MatchOutcome {
             plans: vec![Vec::new(); inst.vehicles().len()],
             holding: ridematch::routing::Holding::Own,

@@ -3,7 +3,7 @@
 //! riders), until no request is left or Step 1 finds no feasible link.
 
 use super::step1::{self, ExactRule, Fleet, LinkSpec, Reach};
-use super::{MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXHAUSTIVE_PASSENGERS};
+use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXHAUSTIVE_PASSENGERS};
 use crate::model::{Instance, RequestId, Seconds, VehicleId};
 use crate::routing::{merge_cost, merge_tour, Holding, PlanView, RouteCost, SearchStats};
 use crate::Error;
@@ -225,7 +225,8 @@ impl Matcher for GmoMatch {
         "gmomatch"
     }
 
-    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+    /// No wall-clock limit of its own: `_budget` is ignored.
+    fn run(&self, inst: &Instance, _budget: &Budget) -> Result<MatchOutcome, Error> {
         let cfg = self.config;
         let spec = cfg.step1_spec();
         let solver = cfg.step1;

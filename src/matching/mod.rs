@@ -1,6 +1,7 @@
 //! Batch matchers: one module per algorithm behind the common [`Matcher`] trait, so that every
 //! comparison runs on identical input. A matcher takes a validated batch and returns one plan per
-//! vehicle; [`solve`] then builds the solution and runs the independent checker on it.
+//! vehicle; [`solve`] (or [`solve_within`], under a per-call [`Budget`]) then builds the solution and runs
+//! the independent checker on it.
 
 pub mod alonso_mora;
 pub mod exact;
@@ -39,45 +40,155 @@ pub struct MatchOutcome {
     pub rebalancing: Vec<(VehicleId, NodeId)>,
 }
 
+/// A per-call limit on a matcher's run, given by its caller (the CLI, a study, the simulator), on top of
+/// the limits the matcher was configured with.
+///
+/// A wall-clock limit caps the matcher's own wall-clock limits: of the two, the smaller wins (for
+/// Alonso-Mora, the RTV enumeration of every vehicle stops at the call's deadline as well as at its own
+/// per-vehicle budget, and the ILP gets at most the time left; for the exact solver, `time_limit_s`
+/// becomes the smaller of the two). Steps that have no limit of their own (Alonso-Mora's RV graph and
+/// rebalancing, for example) are not interrupted, so a call may overrun its budget by their time.
+/// Without a wall-clock limit a matcher uses only its configured limits. Matchers without any
+/// wall-clock limit (GMOMatch, Simonetto, the status quo) ignore the budget.
+///
+/// ```
+/// use ridematch::matching::Budget;
+///
+/// assert_eq!(Budget::unlimited(), Budget::default());
+/// assert_eq!(Budget::unlimited().cap(Some(20.0)), Some(20.0));
+/// assert_eq!(Budget::wall_clock(0.5).cap(Some(20.0)), Some(0.5));
+/// assert_eq!(Budget::wall_clock(0.5).cap(None), Some(0.5));
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Budget {
+    /// Wall-clock seconds for the whole call, from its start (`None`: no limit). Read through
+    /// [`Budget::seconds`], which clamps it to `[0, MAX_SECONDS]` (NaN counts as 0).
+    pub wall_clock_s: Option<f64>,
+}
+
+impl Budget {
+    /// No per-call limit: the matcher's configured limits alone apply. What deterministic runs pass.
+    pub const fn unlimited() -> Self {
+        Budget { wall_clock_s: None }
+    }
+
+    /// At most `seconds` of wall-clock time for the call.
+    pub const fn wall_clock(seconds: f64) -> Self {
+        Budget { wall_clock_s: Some(seconds) }
+    }
+
+    /// The wall-clock limit in seconds, clamped to `[0, MAX_SECONDS]` (NaN counts as 0).
+    pub fn seconds(&self) -> Option<f64> {
+        self.wall_clock_s.map(|s| if s.is_nan() { 0.0 } else { s.clamp(0.0, MAX_SECONDS) })
+    }
+
+    /// A matcher's own wall-clock limit `own` (seconds, `None` for none) capped by the budget: the
+    /// smaller of the two.
+    pub fn cap(&self, own: Option<f64>) -> Option<f64> {
+        match (self.seconds(), own) {
+            (Some(b), Some(o)) => Some(b.min(o)),
+            (b, o) => b.or(o),
+        }
+    }
+
+    /// The deadline of a call started at `start`, if the budget has a wall-clock limit.
+    pub fn deadline(&self, start: Instant) -> Option<Instant> {
+        self.seconds().map(|s| start + Duration::from_secs_f64(s))
+    }
+}
+
 /// A batch ride-matching algorithm: batch in, plans out. Implementations never read files or print.
+///
+/// The contract, which [`solve_within`] enforces for every matcher, built in or not:
+///
+/// - `plans` has one plan per vehicle, in vehicle order, each feasible by the schedule checker
+///   ([`crate::routing::check_plan`]) under `holding`; every request in at most one plan; under
+///   [`Holding::Own`] each vehicle keeps its onboard and assigned requests, under
+///   [`Holding::Reassignable`] assigned requests may move but must stay served;
+/// - `rebalancing` moves name idle vehicles (no onboard passenger, an empty returned plan), each at
+///   most once, and nodes of the network;
+/// - limits are outcomes: a run cut by a limit returns its best feasible plans (at worst the status
+///   quo) and says what cut it in `details`; `Err` only when the call cannot run.
+///
+/// Deterministic runs (the studies, reproducible simulations) pass [`Budget::unlimited()`] and
+/// configure deterministic work caps instead of wall-clock limits (Alonso-Mora: `preset=deterministic`;
+/// exact: `max_columns`, `max_route_nodes`). Any run that a wall-clock limit cut says so in its
+/// details: Alonso-Mora's `details.alonso_mora.wall_clock_cut` (with the cut vehicles and ILP parts),
+/// the exact solver's `details.exact.status` and `cut` (`limit: time-limit`).
 pub trait Matcher {
     /// The algorithm's name as the CLI spells it.
     fn name(&self) -> &'static str;
 
-    /// Matches the pool of `inst` to its vehicles.
+    /// Matches the pool of `inst` to its vehicles within `budget`.
     ///
     /// # Errors
-    /// Only when the call cannot run (a solver backend failed); "nothing could be served" is an
-    /// outcome.
-    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error>;
+    /// Only when the call cannot run (a solver backend failed); "nothing could be served" and "a
+    /// limit cut the search" are outcomes.
+    fn run(&self, inst: &Instance, budget: &Budget) -> Result<MatchOutcome, Error>;
 }
 
-/// Runs `matcher` on `inst` and returns the solution, verified by the independent checker.
+/// Runs `matcher` on `inst` without a per-call budget ([`Budget::unlimited()`]) and returns the
+/// solution, verified by the independent checker; rebalancing moves, if any, are in its details
+/// (`details.rebalancing`, `[vehicle, node]` pairs).
 ///
 /// # Errors
-/// The matcher's error, or an [`Error::Internal`] when the matcher returned an infeasible plan (a bug,
-/// reported with the checker's violations rather than written out).
+/// As [`solve_within`].
 pub fn solve(matcher: &dyn Matcher, inst: &Instance) -> Result<Solution, Error> {
+    solve_within(matcher, inst, &Budget::unlimited()).map(|(sol, _)| sol)
+}
+
+/// Runs `matcher` on `inst` within `budget` and returns the solution, verified by the independent
+/// checker, and the rebalancing moves `(idle vehicle, target node)` in the matcher's order (also in
+/// the solution's details, as [`solve`] writes them).
+///
+/// # Errors
+/// The matcher's error, or an [`Error::Internal`] when the matcher broke its contract: infeasible
+/// plans (reported with the checker's violations rather than written out) or a rebalancing move that
+/// names no vehicle, a vehicle twice, a busy vehicle, or a node outside the network.
+pub fn solve_within(
+    matcher: &dyn Matcher,
+    inst: &Instance,
+    budget: &Budget,
+) -> Result<(Solution, Vec<(VehicleId, NodeId)>), Error> {
     let start = Instant::now();
-    let out = matcher.run(inst)?;
+    let out = matcher.run(inst, budget)?;
     let mut timing = out.timing;
     timing.total_s = start.elapsed().as_secs_f64();
+    let broken = |what: String| Error::internal(format!("--algo {}", matcher.name()), what);
     let mut sol = solution_from_plans(inst, matcher.name(), &out.plans, out.holding, timing).map_err(|v| {
-        Error::internal(
-            format!("--algo {}", matcher.name()),
-            format!(
-                "the matcher returned infeasible plans ({} violation(s), first: {})",
-                v.len(),
-                v.first().map(ToString::to_string).unwrap_or_default()
-            ),
-        )
+        broken(format!(
+            "the matcher returned infeasible plans ({} violation(s), first: {})",
+            v.len(),
+            v.first().map(ToString::to_string).unwrap_or_default()
+        ))
     })?;
+    check_rebalancing(inst, &out.plans, &out.rebalancing).map_err(broken)?;
     sol.details = out.details;
     if !out.rebalancing.is_empty() {
         let moves: Vec<[u32; 2]> = out.rebalancing.iter().map(|(v, n)| [v.0, n.0]).collect();
         sol.details.insert("rebalancing".into(), serde_json::json!(moves));
     }
-    Ok(sol)
+    Ok((sol, out.rebalancing))
+}
+
+/// Why `moves` break the rebalancing contract of [`Matcher`], if they do (`plans` already checked).
+fn check_rebalancing(inst: &Instance, plans: &[Vec<Stop>], moves: &[(VehicleId, NodeId)]) -> Result<(), String> {
+    let mut seen = vec![false; inst.vehicles().len()];
+    for &(v, n) in moves {
+        let Some(first) = seen.get_mut(v.index()) else {
+            return Err(format!("rebalancing move of vehicle {}, which the instance does not have", v.0));
+        };
+        if std::mem::replace(first, true) {
+            return Err(format!("two rebalancing moves of vehicle {}", v.0));
+        }
+        if !inst.vehicle(v).onboard.is_empty() || !plans[v.index()].is_empty() {
+            return Err(format!("rebalancing move of vehicle {}, which is not idle", v.0));
+        }
+        if n.index() >= inst.oracle().node_count() {
+            return Err(format!("rebalancing move of vehicle {} to node {}, not in the network", v.0, n.0));
+        }
+    }
+    Ok(())
 }
 
 /// The matcher named `algo`, configured by `settings` (`--set key=value`).
@@ -112,7 +223,7 @@ impl Matcher for StatusQuo {
         "status-quo"
     }
 
-    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+    fn run(&self, inst: &Instance, _budget: &Budget) -> Result<MatchOutcome, Error> {
         Ok(MatchOutcome {
             plans: inst.vehicles().iter().map(|v| v.plan.clone()).collect(),
             holding: Holding::Own,

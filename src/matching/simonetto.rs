@@ -6,7 +6,7 @@ use super::gmomatch::{LinkRecord, Occupancy};
 use super::rebalance::rebalance;
 use super::step1::{self, AssignSolver, ExactRule, Fleet, LinkSpec, Reach};
 use super::{
-    MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXACT_STOPS, MAX_EXHAUSTIVE_PASSENGERS, MAX_ROUNDS,
+    Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXACT_STOPS, MAX_EXHAUSTIVE_PASSENGERS, MAX_ROUNDS,
 };
 use crate::model::{Instance, RequestId};
 use crate::routing::{Holding, RouteCost, SearchStats};
@@ -204,7 +204,8 @@ impl Matcher for Simonetto {
         "simonetto"
     }
 
-    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+    /// No wall-clock limit of its own: `_budget` is ignored.
+    fn run(&self, inst: &Instance, _budget: &Budget) -> Result<MatchOutcome, Error> {
         let cfg = self.config;
         let spec = LinkSpec {
             seat_count: cfg.occupancy == Occupancy::Count,

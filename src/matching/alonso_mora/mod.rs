@@ -23,7 +23,7 @@ pub use types::{
 };
 
 use super::rebalance::rebalance;
-use super::{MatchOutcome, Matcher};
+use super::{Budget, MatchOutcome, Matcher};
 use crate::model::{Instance, RequestId, Stop};
 use crate::routing::Holding;
 use crate::Error;
@@ -55,6 +55,19 @@ pub const SETTINGS: [&str; 13] = [
 /// Only for a vehicle whose onboard passengers cannot all be dropped off in time (impossible in a
 /// valid instance).
 pub fn trip_graph(inst: &Instance, cfg: &AlonsoMoraConfig) -> Result<TripGraph, Error> {
+    trip_graph_until(inst, cfg, None)
+}
+
+/// [`trip_graph`] whose RTV enumeration also stops at `deadline` (a per-call [`Budget`]): each vehicle
+/// cut by it is recorded with [`CutReason::Deadline`].
+///
+/// # Errors
+/// As [`trip_graph`].
+pub fn trip_graph_until(
+    inst: &Instance,
+    cfg: &AlonsoMoraConfig,
+    deadline: Option<Instant>,
+) -> Result<TripGraph, Error> {
     let start = Instant::now();
     let requests = inst.unpicked();
     let must: Vec<bool> = requests.iter().map(|&r| inst.holder(r).is_some()).collect();
@@ -70,7 +83,8 @@ pub fn trip_graph(inst: &Instance, cfg: &AlonsoMoraConfig) -> Result<TripGraph, 
         .enumerate()
         .map(|(k, ones)| {
             let v = inst.vehicles()[k].id;
-            let limits = rtv::Limits { k_max: cfg.k_max(inst, v), budget, max_trips: cfg.max_trips_per_vehicle };
+            let limits =
+                rtv::Limits { k_max: cfg.k_max(inst, v), budget, deadline, max_trips: cfg.max_trips_per_vehicle };
             rtv::build_rtv(&travel, v, ones, &rr, limits)
         })
         .collect();
@@ -136,12 +150,18 @@ impl Matcher for AlonsoMora {
         "alonso-mora"
     }
 
-    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+    /// The budget's wall-clock limit caps `rtv_time_budget_s` (every vehicle's enumeration also stops
+    /// at the call's deadline) and `ilp_time_limit_s` (the ILP gets at most the time left).
+    fn run(&self, inst: &Instance, budget: &Budget) -> Result<MatchOutcome, Error> {
         let cfg = &self.config;
-        let graph = trip_graph(inst, cfg)?;
+        let deadline = budget.deadline(Instant::now());
+        let graph = trip_graph_until(inst, cfg, deadline)?;
         let start = Instant::now();
         let problem = trip_problem(inst, cfg, &graph);
-        let sel = solve_trips_with(&problem, &cfg.ilp_limits())?;
+        let mut limits = cfg.ilp_limits();
+        let left = deadline.map(|d| d.saturating_duration_since(start).as_secs_f64());
+        limits.time_limit_s = Budget { wall_clock_s: left }.cap(limits.time_limit_s);
+        let sel = solve_trips_with(&problem, &limits)?;
         let ilp_time = start.elapsed();
         let mut plans: Vec<Vec<Stop>> = graph.empty.iter().map(|(_, p)| p.clone()).collect();
         let mut served = vec![false; graph.requests.len()];
@@ -165,7 +185,7 @@ impl Matcher for AlonsoMora {
         };
         let cost_s = times.rv + times.rtv;
         let solution_s = times.ilp + times.rebalancing;
-        let d = details(cfg, &graph, sel.details, times);
+        let d = details(cfg, budget, &graph, sel.details, times);
         let value = serde_json::to_value(&d)
             .map_err(|e| Error::invalid("--algo alonso-mora", format!("internal error: details: {e}")))?;
         Ok(MatchOutcome {
@@ -178,16 +198,24 @@ impl Matcher for AlonsoMora {
     }
 }
 
-fn details(cfg: &AlonsoMoraConfig, graph: &TripGraph, ilp: IlpDetails, timing_s: PhaseTimes) -> AlonsoMoraDetails {
+fn details(
+    cfg: &AlonsoMoraConfig,
+    budget: &Budget,
+    graph: &TripGraph,
+    ilp: IlpDetails,
+    timing_s: PhaseTimes,
+) -> AlonsoMoraDetails {
     let mut trips_by_size: BTreeMap<usize, usize> = BTreeMap::new();
     for t in &graph.trips {
         *trips_by_size.entry(t.requests.len()).or_default() += 1;
     }
     let time_cut =
         |c: &ridematch_solvers::set_packing::Cut| c.reason == ridematch_solvers::set_packing::CutReason::TimeLimit;
-    let wall_clock_cut = graph.cuts.iter().any(|c| c.reason == CutReason::TimeBudget) || ilp.cuts.iter().any(time_cut);
+    let wall_clock_cut = graph.cuts.iter().any(|c| matches!(c.reason, CutReason::TimeBudget | CutReason::Deadline))
+        || ilp.cuts.iter().any(time_cut);
     AlonsoMoraDetails {
         config: *cfg,
+        budget_wall_clock_s: budget.seconds(),
         requests: graph.requests.len(),
         must_serve: graph.must.iter().filter(|&&m| m).count(),
         rv_edges: graph.rv_edges,

@@ -24,8 +24,28 @@ pub(super) struct Limits {
     pub k_max: usize,
     /// The per-vehicle time budget.
     pub budget: Option<Duration>,
+    /// The call's deadline (a per-call budget), shared by every vehicle.
+    pub deadline: Option<Instant>,
     /// `max_trips_per_vehicle`.
     pub max_trips: Option<usize>,
+}
+
+impl Limits {
+    /// Whether the enumeration started at `start` must stop for time, and why (the per-vehicle budget
+    /// first); no clock read without a wall-clock limit.
+    fn out_of_time(&self, start: Instant) -> Option<CutReason> {
+        if self.budget.is_none() && self.deadline.is_none() {
+            return None;
+        }
+        let now = Instant::now();
+        if self.budget.is_some_and(|b| now.duration_since(start) >= b) {
+            Some(CutReason::TimeBudget)
+        } else if self.deadline.is_some_and(|d| now >= d) {
+            Some(CutReason::Deadline)
+        } else {
+            None
+        }
+    }
 }
 
 /// Vehicle `v`'s trips, starting from its RV edges `singles` (sorted by cost), and where the budget or
@@ -86,8 +106,8 @@ pub(super) fn build_rtv(
                     let requests = set.clone();
                     found.push(Trip { vehicle: v, requests, cost, plan, forced: false, status_quo: false });
                 }
-                if limits.budget.is_some_and(|b| start.elapsed() >= b) {
-                    cut = Some(Cut { vehicle: v.index(), size, reason: CutReason::TimeBudget });
+                if let Some(reason) = limits.out_of_time(start) {
+                    cut = Some(Cut { vehicle: v.index(), size, reason });
                     break 'bases;
                 }
                 if limits.max_trips.is_some_and(|m| trips.len() + found.len() >= m) {

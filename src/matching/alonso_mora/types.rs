@@ -33,6 +33,8 @@ pub enum CutReason {
     TimeBudget,
     /// `max_trips_per_vehicle` was reached (deterministic).
     TripCap,
+    /// The per-call [`Budget`](crate::matching::Budget)'s wall-clock limit ran out.
+    Deadline,
 }
 
 /// Where enumeration of a vehicle's trips was cut short.
@@ -175,6 +177,10 @@ pub struct PhaseTimes {
 pub struct AlonsoMoraDetails {
     /// The settings used.
     pub config: AlonsoMoraConfig,
+    /// The per-call [`Budget`](crate::matching::Budget)'s wall-clock limit, when there was one (it caps
+    /// the RTV budget and the ILP time limit; a cut it caused counts in `wall_clock_cut`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget_wall_clock_s: Option<f64>,
     /// Requests of the batch (pool and assigned, not picked up).
     pub requests: usize,
     /// Of them, must-serve.
@@ -189,7 +195,7 @@ pub struct AlonsoMoraDetails {
     pub trips_by_size: BTreeMap<usize, usize>,
     /// Status-quo edges inserted without enumeration.
     pub forced_edges: usize,
-    /// Vehicles whose enumeration was cut (`time-budget` or `trip-cap`).
+    /// Vehicles whose enumeration was cut (`time-budget`, `trip-cap` or `deadline`).
     pub budget_cuts: Vec<Cut>,
     /// Whether the network has the triangle inequality. Without it the RR filter and the sub-trip
     /// rule may drop feasible trips: RTV is then heuristic.
@@ -197,8 +203,8 @@ pub struct AlonsoMoraDetails {
     /// Whether RTV generated every feasible trip the settings allow: the triangle inequality holds
     /// and no budget or cap cut (the RV cap, `K_max` and `max_exact_stops` still apply as set).
     pub rtv_complete: bool,
-    /// Whether a wall-clock limit (RTV budget or ILP time limit) cut anything: then the result may
-    /// differ between runs.
+    /// Whether a wall-clock limit (RTV budget, ILP time limit or the per-call budget) cut anything:
+    /// then the result may differ between runs.
     pub wall_clock_cut: bool,
     /// The ILP.
     pub ilp: IlpDetails,

@@ -12,7 +12,8 @@
 //! requests stay with their vehicle by default; with `committed_reassignable=true` (set packing only)
 //! they may move to any vehicle but must stay served.
 //!
-//! Limits are statuses, never errors: when `time_limit_s` (the whole solve, enumeration included),
+//! Limits are statuses, never errors: when `time_limit_s` (the whole solve, enumeration included; a
+//! per-call [`Budget`](super::Budget) caps it),
 //! `max_columns`, `max_route_nodes` or `max_arcs` cuts the solve, the details say what was cut and
 //! where, and the plans are the best incumbent found, or else every vehicle's current plan (the
 //! status quo, always feasible).
@@ -20,7 +21,7 @@
 pub mod arc;
 pub mod set_packing;
 
-use super::{MatchOutcome, Matcher, Phases, Settings, MAX_COLUMNS, MAX_SECONDS};
+use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COLUMNS, MAX_SECONDS};
 use crate::model::{Instance, Stop};
 use crate::routing::{check_plan, Holding, RouteCost};
 use crate::Error;
@@ -242,6 +243,10 @@ impl Cut {
 pub struct ExactDetails {
     /// Its settings.
     pub config: ExactConfig,
+    /// The per-call [`Budget`]'s wall-clock limit, when there was one (it caps `time_limit_s`; a cut
+    /// it caused is a `time-limit` cut).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget_wall_clock_s: Option<f64>,
     /// How it ended.
     pub status: ExactStatus,
     /// `status == optimal`.
@@ -334,9 +339,10 @@ impl Matcher for Exact {
         "exact"
     }
 
-    fn run(&self, inst: &Instance) -> Result<MatchOutcome, Error> {
+    /// The budget's wall-clock limit caps `time_limit_s` (the smaller wins, for the whole solve).
+    fn run(&self, inst: &Instance, budget: &Budget) -> Result<MatchOutcome, Error> {
         let mut phases = Phases::default();
-        let cfg = &self.config;
+        let cfg = &ExactConfig { time_limit_s: budget.cap(self.config.time_limit_s), ..self.config };
         let (solved, columns, route_nodes, binaries, rows) = match cfg.formulation {
             Formulation::SetPacking => {
                 let (mut all, e) = set_packing::solve(inst, cfg, &[cfg.objective], &mut phases);
@@ -350,7 +356,8 @@ impl Matcher for Exact {
         let holding = if cfg.committed_reassignable { Holding::Reassignable } else { Holding::Own };
         let objective_value = total(inst, &solved.plans, holding, cfg.objective);
         let details = ExactDetails {
-            config: *cfg,
+            config: self.config,
+            budget_wall_clock_s: budget.seconds(),
             status: solved.status,
             proven_optimal: solved.status == ExactStatus::Optimal,
             cut: solved.cut,

@@ -139,8 +139,9 @@ fn solve_within_returns_the_rebalancing_moves() {
     }
 }
 
-/// The status quo plus fixed rebalancing moves, to test the contract checks.
-struct Moves(Vec<(VehicleId, NodeId)>);
+/// The status quo plus fixed rebalancing moves, to test the contract checks; with the flag set, without
+/// its last plan.
+struct Moves(Vec<(VehicleId, NodeId)>, bool);
 
 impl Matcher for Moves {
     fn name(&self) -> &'static str {
@@ -148,19 +149,24 @@ impl Matcher for Moves {
     }
 
     fn run(&self, inst: &Instance, budget: &Budget) -> Result<MatchOutcome, ridematch::Error> {
-        Ok(MatchOutcome { rebalancing: self.0.clone(), ..StatusQuo.run(inst, budget)? })
+        let mut out = MatchOutcome { rebalancing: self.0.clone(), ..StatusQuo.run(inst, budget)? };
+        if self.1 {
+            out.plans.pop();
+        }
+        Ok(out)
     }
 }
 
 /// A move of a vehicle that is not in the instance, twice, of a busy vehicle, or to a node outside the
-/// network is the matcher's bug: an internal error naming it, not a solution.
+/// network, or a plan too few, is the matcher's bug: an internal error naming it, not a solution (nor
+/// a panic).
 #[test]
 fn bad_rebalancing_moves_are_internal_errors() {
     let inst = batch(6, 12, 3);
     let idle = inst.vehicles().iter().find(|v| v.onboard.is_empty() && v.plan.is_empty()).expect("an idle vehicle").id;
     let busy = inst.vehicles().iter().find(|v| !v.plan.is_empty()).expect("a vehicle en route").id;
     let nodes = inst.oracle().node_count() as u32;
-    let (_, ok) = solve_within(&Moves(vec![(idle, NodeId(0))]), &inst, &Budget::unlimited()).unwrap();
+    let (_, ok) = solve_within(&Moves(vec![(idle, NodeId(0))], false), &inst, &Budget::unlimited()).unwrap();
     assert_eq!(ok, vec![(idle, NodeId(0))]);
     for (moves, says) in [
         (vec![(VehicleId(99), NodeId(0))], "which the instance does not have"),
@@ -168,8 +174,11 @@ fn bad_rebalancing_moves_are_internal_errors() {
         (vec![(busy, NodeId(0))], "which is not idle"),
         (vec![(idle, NodeId(nodes))], "not in the network"),
     ] {
-        let e = solve_within(&Moves(moves), &inst, &Budget::unlimited()).expect_err(says);
+        let e = solve_within(&Moves(moves, false), &inst, &Budget::unlimited()).expect_err(says);
         assert_eq!(e.kind(), ErrorKind::Internal);
         assert!(e.to_string().contains(says) && e.to_string().contains("--algo moves"), "{e}");
     }
+    let e = solve_within(&Moves(Vec::new(), true), &inst, &Budget::unlimited()).expect_err("a plan short");
+    assert_eq!(e.kind(), ErrorKind::Internal);
+    assert!(e.to_string().contains("returned 5 plan(s) for 6 vehicle(s)"), "{e}");
 }

@@ -142,8 +142,9 @@ pub fn solve(matcher: &dyn Matcher, inst: &Instance) -> Result<Solution, Error> 
 /// the solution's details, as [`solve`] writes them).
 ///
 /// # Errors
-/// The matcher's error, or an [`Error::Internal`] when the matcher broke its contract: infeasible
-/// plans (reported with the checker's violations rather than written out) or a rebalancing move that
+/// The matcher's error, or an [`Error::Internal`] when the matcher broke its contract: not one plan
+/// per vehicle, infeasible plans (reported with the checker's violations rather than written out), or
+/// a rebalancing move that
 /// names no vehicle, a vehicle twice, a busy vehicle, or a node outside the network.
 pub fn solve_within(
     matcher: &dyn Matcher,
@@ -155,6 +156,10 @@ pub fn solve_within(
     let mut timing = out.timing;
     timing.total_s = start.elapsed().as_secs_f64();
     let broken = |what: String| Error::internal(format!("--algo {}", matcher.name()), what);
+    if out.plans.len() != inst.vehicles().len() {
+        let (n, v) = (out.plans.len(), inst.vehicles().len());
+        return Err(broken(format!("the matcher returned {n} plan(s) for {v} vehicle(s)")));
+    }
     let mut sol = solution_from_plans(inst, matcher.name(), &out.plans, out.holding, timing).map_err(|v| {
         broken(format!(
             "the matcher returned infeasible plans ({} violation(s), first: {})",

@@ -25,7 +25,7 @@ pub fn write(dir: &Path, study: &GapStudy) -> Result<(Vec<PathBuf>, Option<Strin
         Ok(f) => (f, None),
         Err(e) => (Vec::new(), Some(e.to_string())),
     };
-    let summary = json!({
+    let mut summary = json!({
         "study": "optimality gap",
         "ridematch_version": env!("CARGO_PKG_VERSION"),
         "network": study.network,
@@ -37,6 +37,10 @@ pub fn write(dir: &Path, study: &GapStudy) -> Result<(Vec<PathBuf>, Option<Strin
         "aggregates": study.aggregates,
         "records": study.records,
     });
+    // Only a study with library-supplied matchers has the key: the CLI's summary stays as it was.
+    if !study.contenders.is_empty() {
+        summary["contenders"] = json!(study.contenders);
+    }
     let path = dir.join("summary.json");
     write_json(&path, &summary)?;
     written.push(path);
@@ -211,6 +215,9 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
             a.optimises.clone(),
         ]);
     }
+    for a in &study.contenders {
+        alg.push(vec![a.label.clone(), format!("library matcher `{}`", a.matcher), a.optimises.clone()]);
+    }
     s.push_str(&alg.markdown());
     s.push_str("\n## Gaps\n\n");
     let mut t = Table::new(&[
@@ -293,19 +300,17 @@ fn figure_charts(study: &GapStudy) -> Vec<(&'static str, LineChart)> {
     let sizes: Vec<&crate::study::gap::Family> = study.config.families.iter().filter(|f| f.factor == "size").collect();
     let per_size = |metric: &dyn Fn(&crate::study::gap::Aggregate) -> Option<f64>| -> Vec<(String, Vec<(f64, f64)>)> {
         study
-            .config
-            .algorithms
-            .iter()
-            .map(|a| &a.label)
+            .labels()
+            .into_iter()
             .map(|label| {
                 let pts = sizes
                     .iter()
                     .filter_map(|f| {
-                        let a = study.aggregates.iter().find(|a| a.family == f.name && &a.algorithm == label)?;
+                        let a = study.aggregates.iter().find(|a| a.family == f.name && a.algorithm == label)?;
                         Some((f.requests as f64, metric(a)?))
                     })
                     .collect();
-                (label.clone(), pts)
+                (label.to_string(), pts)
             })
             .collect()
     };
@@ -338,20 +343,18 @@ fn figure_charts(study: &GapStudy) -> Vec<(&'static str, LineChart)> {
         markers: true,
     };
     let ecdf = study
-        .config
-        .algorithms
-        .iter()
-        .map(|a| &a.label)
+        .labels()
+        .into_iter()
         .map(|label| {
             let mut g: Vec<f64> = study
                 .records
                 .iter()
-                .flat_map(|r| r.outcomes.iter().filter(|o| &o.algorithm == label).filter_map(|o| o.weighted_gap))
+                .flat_map(|r| r.outcomes.iter().filter(|o| o.algorithm == label).filter_map(|o| o.weighted_gap))
                 .map(|g| 100.0 * g)
                 .collect();
             g.sort_by(f64::total_cmp);
             let n = g.len() as f64;
-            (label.clone(), g.iter().enumerate().map(|(i, &x)| (x, (i + 1) as f64 / n)).collect())
+            (label.to_string(), g.iter().enumerate().map(|(i, &x)| (x, (i + 1) as f64 / n)).collect())
         })
         .collect();
     let dist = LineChart {

@@ -3,14 +3,17 @@
 //! range against the LP-relaxation bound of the set-packing model. Deterministic: the exact solver runs
 //! under work limits only (columns and exhaustive-search nodes), never a wall-clock limit, and every
 //! reference a limit cut says so. Free of I/O: [`run_with`] returns the records and their aggregates
-//! and reports progress to a callback; rendering is `report::gap`.
+//! and reports progress to a callback; rendering is `report::gap`. [`run_with_matchers`] adds matchers
+//! supplied through the library (a researcher's own [`Matcher`]) to the built-in algorithms: each runs
+//! on the same instances against the same references, and its plans go through the same independent
+//! checker.
 
 use super::stats::Summary;
 use crate::generate::{generate_batch, BatchConfig, DemandModel, OdSampler, DEFAULT_HOTSPOTS};
 use crate::matching::exact::{
     enumerate_columns_with, open_requests, set_packing, ColumnLimits, Cut, ExactConfig, ExactStatus, Objective,
 };
-use crate::matching::{by_name, solve, Phases, Settings};
+use crate::matching::{by_name, solve, Matcher, Phases, Settings};
 use crate::model::{Instance, Seconds, Solution, Stop};
 use crate::network::{downtown, TravelTimes};
 use crate::routing::{check_plan, Holding};
@@ -67,6 +70,30 @@ pub struct Algorithm {
     /// `--set` items.
     pub set: Vec<String>,
     /// The functional its own objective minimises, in words.
+    pub optimises: String,
+}
+
+/// A matcher supplied through the library API (not by `--algo` name), compared next to the built-in
+/// algorithms of a [`GapConfig`] by [`run_with_matchers`]. The study calls it with
+/// [`Budget::unlimited()`](crate::matching::Budget::unlimited), as every deterministic run does.
+#[derive(Clone, Copy)]
+pub struct Contender<'a> {
+    /// Its label in tables and figures: unique among the study's algorithms.
+    pub label: &'a str,
+    /// The functional its own objective minimises, in words (the report's "optimises" column).
+    pub optimises: &'a str,
+    /// The matcher.
+    pub matcher: &'a dyn Matcher,
+}
+
+/// What a finished study records of a [`Contender`].
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct ContenderInfo {
+    /// Its label.
+    pub label: String,
+    /// [`Matcher::name`].
+    pub matcher: String,
+    /// The functional it minimises, in words.
     pub optimises: String,
 }
 
@@ -270,6 +297,17 @@ pub struct GapStudy {
     pub records: Vec<Record>,
     /// Per family and algorithm.
     pub aggregates: Vec<Aggregate>,
+    /// The matchers supplied through the library, after the config's algorithms (empty for the CLI).
+    pub contenders: Vec<ContenderInfo>,
+}
+
+impl GapStudy {
+    /// Every algorithm's label, in the order of the records' outcomes: the config's algorithms, then
+    /// the contenders.
+    pub fn labels(&self) -> Vec<&str> {
+        let builtin = self.config.algorithms.iter().map(|a| a.label.as_str());
+        builtin.chain(self.contenders.iter().map(|c| c.label.as_str())).collect()
+    }
 }
 
 /// Progress of a running study: instances done out of the total, and the family being run.
@@ -291,21 +329,57 @@ pub fn run(cfg: &GapConfig) -> Result<GapStudy, Error> {
     run_with(cfg, &mut |_| {})
 }
 
-/// Runs the study on the embedded `downtown` network, calling `progress` before each instance and
-/// once at the end.
+/// [`run_with_matchers`] with the config's algorithms only: runs the study on the embedded `downtown`
+/// network, calling `progress` before each instance and once at the end.
 ///
 /// # Errors
-/// A generator or matcher failure (a bug or an unusable configuration), naming the family and seed.
+/// As [`run_with_matchers`].
 pub fn run_with(cfg: &GapConfig, progress: &mut dyn FnMut(Progress<'_>)) -> Result<GapStudy, Error> {
+    run_with_matchers(cfg, &[], progress)
+}
+
+/// Runs the study with the config's algorithms and then `contenders` on every instance, calling
+/// `progress` before each instance and once at the end.
+///
+/// ```no_run
+/// use ridematch::matching::gmomatch::GmoMatch;
+/// use ridematch::study::gap::{run_with_matchers, Contender, GapConfig};
+///
+/// let mine = GmoMatch::default(); // a researcher's own Matcher goes here
+/// let cfg = GapConfig { algorithms: Vec::new(), ..GapConfig::default() };
+/// let contender = Contender { label: "mine", optimises: "route duration", matcher: &mine };
+/// let study = run_with_matchers(&cfg, &[contender], &mut |_| {}).unwrap();
+/// assert_eq!(study.labels(), ["mine"]);
+/// ```
+///
+/// # Errors
+/// A label used twice (bad input, before any instance runs); a generator or matcher failure (a bug or
+/// an unusable configuration), naming the family and seed; a matcher whose plans the independent
+/// checker rejects is such a failure (an internal error naming it).
+pub fn run_with_matchers(
+    cfg: &GapConfig,
+    contenders: &[Contender<'_>],
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<GapStudy, Error> {
+    let builtin = cfg
+        .algorithms
+        .iter()
+        .map(|a| Ok((a.label.as_str(), by_name(&a.algo, &Settings::parse(&a.set)?)?)))
+        .collect::<Result<Vec<_>, Error>>()?;
+    let matchers: Vec<(&str, &dyn Matcher)> = builtin
+        .iter()
+        .map(|(label, m)| (*label, m.as_ref()))
+        .chain(contenders.iter().map(|c| (c.label, c.matcher)))
+        .collect();
+    for (k, (label, _)) in matchers.iter().enumerate() {
+        if matchers[..k].iter().any(|(l, _)| l == label) {
+            return Err(Error::invalid("gap study", format!("the label '{label}' names two algorithms")));
+        }
+    }
     let net = downtown();
     let oracle = Arc::new(TravelTimes::free_flow(&net)?);
     let uniform = OdSampler::new(&net, &oracle, &DemandModel::Uniform)?;
     let hotspots = OdSampler::new(&net, &oracle, &DemandModel::Hotspots(DEFAULT_HOTSPOTS))?;
-    let matchers = cfg
-        .algorithms
-        .iter()
-        .map(|a| Ok((a.label.clone(), by_name(&a.algo, &Settings::parse(&a.set)?)?)))
-        .collect::<Result<Vec<_>, Error>>()?;
     let total = cfg.families.len() * cfg.instances;
     let mut records = Vec::new();
     for (j, fam) in cfg.families.iter().enumerate() {
@@ -335,8 +409,8 @@ pub fn run_with(cfg: &GapConfig, progress: &mut dyn FnMut(Progress<'_>)) -> Resu
                 None
             };
             let mut outcomes = Vec::new();
-            for (label, m) in &matchers {
-                let sol = solve(m.as_ref(), &inst).map_err(where_)?;
+            for &(label, m) in &matchers {
+                let sol = solve(m, &inst).map_err(where_)?;
                 let r = match &reference_reassignable {
                     Some(r) if sol.assigned_reassignable => r,
                     _ => &reference,
@@ -355,8 +429,24 @@ pub fn run_with(cfg: &GapConfig, progress: &mut dyn FnMut(Progress<'_>)) -> Resu
     }
     let last = cfg.families.last().map_or("", |f| f.name.as_str());
     progress(Progress { done: records.len(), total, family: last });
-    let aggregates = aggregate(cfg, &records);
-    Ok(GapStudy { config: cfg.clone(), network: "downtown".into(), backend: ilp_backend().into(), records, aggregates })
+    let labels: Vec<&str> = matchers.iter().map(|(l, _)| *l).collect();
+    let aggregates = aggregate(cfg, &labels, &records);
+    let contenders = contenders
+        .iter()
+        .map(|c| ContenderInfo {
+            label: c.label.into(),
+            matcher: c.matcher.name().into(),
+            optimises: c.optimises.into(),
+        })
+        .collect();
+    Ok(GapStudy {
+        config: cfg.clone(),
+        network: "downtown".into(),
+        backend: ilp_backend().into(),
+        records,
+        aggregates,
+        contenders,
+    })
 }
 
 /// Total drive time of a solution's plans, recomputed by the schedule checker.
@@ -492,20 +582,20 @@ fn outcome(label: &str, inst: &Instance, sol: &Solution, r: &Reference, penalty:
     }
 }
 
-fn aggregate(cfg: &GapConfig, records: &[Record]) -> Vec<Aggregate> {
+fn aggregate(cfg: &GapConfig, labels: &[&str], records: &[Record]) -> Vec<Aggregate> {
     let mut out = Vec::new();
     for fam in &cfg.families {
-        for label in cfg.algorithms.iter().map(|a| &a.label) {
+        for &label in labels {
             let rows: Vec<&Outcome> = records
                 .iter()
                 .filter(|r| r.family == fam.name)
-                .flat_map(|r| r.outcomes.iter().filter(|o| &o.algorithm == label))
+                .flat_map(|r| r.outcomes.iter().filter(|o| o.algorithm == label))
                 .collect();
             let take = |f: fn(&Outcome) -> Option<f64>| Summary::of(rows.iter().filter_map(|o| f(o)));
             let optimal: Vec<bool> = rows.iter().filter_map(|o| o.optimal).collect();
             out.push(Aggregate {
                 family: fam.name.clone(),
-                algorithm: label.clone(),
+                algorithm: label.to_string(),
                 instances: rows.iter().filter(|o| o.served_gap.is_some()).count(),
                 served_gap: take(|o| o.served_gap),
                 duration_gap: take(|o| o.duration_gap),

@@ -135,8 +135,43 @@ fn main() -> Result<(), Error> {
         );
     }
 
-    // ---- Simulation: not written yet ----------------------------------------------------------------
-    // Running `GreedyInsertion` in a rolling-horizon simulation belongs here once `ridematch::sim` has
-    // its run API. Nothing in this file simulates anything today.
+    // ---- The same matcher in a rolling-horizon simulation -------------------------------------------
+    let summary = tiny_simulation()?;
+    println!(
+        "simulation ({}): {} of {} requests served ({:.1}%), {:.2} km per vehicle, wait {:.2} min, detour {:.2} min",
+        summary.algorithm,
+        summary.requests_served,
+        summary.requests_total,
+        100.0 * summary.service_rate,
+        summary.vkt_km_per_vehicle,
+        summary.wait_min,
+        summary.detour_min
+    );
     Ok(())
+}
+
+/// [`GreedyInsertion`] through a small simulation: 120 trips over 10 minutes on `downtown`, a quarter
+/// shared, 10 vehicles of capacity 4, queue traffic. Every plan it returns is checked before it is
+/// applied; the summary comes from the event log.
+///
+/// # Errors
+/// A bad scenario, or plans the checker rejects (an internal error).
+pub fn tiny_simulation() -> Result<ridematch::sim::Summary, Error> {
+    let text = r#"
+        version = 1
+        name = "example"
+        [demand]
+        trips = 120
+        shared_share = 0.25
+        start = "07:45"
+        end = "07:55"
+        [fleet]
+        size = 10
+        capacity = 4
+    "#;
+    let scenario = ridematch::sim::Scenario::parse(std::path::Path::new("(example)"), text)?;
+    let network = ridematch::network::NetSpec::parse(&scenario.network)?.load()?;
+    let events =
+        ridematch::sim::simulate(&scenario, &network, &GreedyInsertion::default(), &mut ridematch::sim::Quiet)?;
+    Ok(ridematch::sim::tables(&events)?.summary)
 }

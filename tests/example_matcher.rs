@@ -139,3 +139,14 @@ fn a_label_used_twice_is_refused() {
     let cfg = GapConfig { algorithms: Vec::new(), ..cfg };
     assert!(run_with_matchers(&cfg, &[twice, twice], &mut |_| panic!("no instance runs")).is_err());
 }
+
+#[test]
+fn the_example_runs_through_a_simulation() {
+    let s = custom_matcher::tiny_simulation().unwrap();
+    assert_eq!(s.algorithm, "greedy-insertion");
+    assert_eq!(s.requests_served + s.requests_expired + s.requests_unfinished, s.requests_total);
+    assert!(s.requests_total > 0 && s.requests_served > 0, "{s:?}");
+    // Deterministic: the same scenario gives the same indicators (wall-clock fields aside).
+    let again = custom_matcher::tiny_simulation().unwrap();
+    assert_eq!((again.requests_served, again.vkt_km_per_vehicle), (s.requests_served, s.vkt_km_per_vehicle));
+}

@@ -15,7 +15,7 @@
 
 use crate::batch::{build_live_batch, LiveRequest, LiveVehicle};
 use crate::generate::{DemandModel, Gravity, OdSampler};
-use crate::matching::{Matcher, Settings};
+use crate::matching::{Budget, Matcher, Settings};
 use crate::model::{Instance, NodeId, Solution, StopKind};
 use crate::network::{LoadedNetwork, RoadNetwork, TravelTimes};
 use crate::sim::demand::{draw_trips, DemandSpec, Trip};
@@ -616,9 +616,12 @@ impl Sim<'_> {
         for l in &live.lateness {
             self.events.push(Event::Widen { t: t_k, request: l.request, kind: l.kind, late_s: l.late_s });
         }
-        let (solution, rebalancing, status) = match crate::matching::solve(matcher, &live.instance) {
-            Ok(sol) => {
-                let moves = rebalancing_moves(&sol);
+        let budget = match self.scenario.matcher.budget_s {
+            Some(s) if self.scenario.matcher.wall_clock_limits => Budget::wall_clock(s),
+            _ => Budget::unlimited(),
+        };
+        let (solution, rebalancing, status) = match crate::matching::solve_within(matcher, &live.instance, &budget) {
+            Ok((sol, moves)) => {
                 let status = if limit_cut(&sol) { UpdateStatus::Cut } else { UpdateStatus::Ok };
                 (sol, moves, status)
             }
@@ -720,15 +723,4 @@ fn limit_cut(sol: &Solution) -> bool {
         d.get(k).is_some_and(|v| !(v.is_null() || v == &serde_json::json!([]) || v == &serde_json::json!(false)))
     };
     set("cut") || set("budget_cuts") || set("wall_clock_cut") || set("ilp_cuts")
-}
-
-/// The rebalancing moves a matcher asked for (`details.rebalancing`, `[vehicle, node]` pairs).
-fn rebalancing_moves(sol: &Solution) -> Vec<(crate::model::VehicleId, NodeId)> {
-    sol.details
-        .get("rebalancing")
-        .and_then(|v| serde_json::from_value::<Vec<[u32; 2]>>(v.clone()).ok())
-        .unwrap_or_default()
-        .into_iter()
-        .map(|[v, n]| (crate::model::VehicleId(v), NodeId(n)))
-        .collect()
 }

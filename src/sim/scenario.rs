@@ -139,11 +139,15 @@ pub struct MatcherSection {
     /// run is reproducible).
     #[serde(default)]
     pub wall_clock_limits: bool,
+    /// A wall-clock budget per matcher call, seconds (only with `wall_clock_limits = true`): it caps the
+    /// matcher's own wall-clock limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget_s: Option<f64>,
 }
 
 impl Default for MatcherSection {
     fn default() -> Self {
-        MatcherSection { algo: default_algo(), options: BTreeMap::new(), wall_clock_limits: false }
+        MatcherSection { algo: default_algo(), options: BTreeMap::new(), wall_clock_limits: false, budget_s: None }
     }
 }
 
@@ -359,6 +363,14 @@ impl Scenario {
         ] {
             if !(v.is_finite() && v > 0.0 && v <= hi) {
                 return bad(field, format!("{v} is outside (0, {hi}]"));
+            }
+        }
+        if let Some(b) = self.matcher.budget_s {
+            if !self.matcher.wall_clock_limits {
+                return bad("matcher.budget_s", "a wall-clock budget needs matcher.wall_clock_limits = true".into());
+            }
+            if !(b.is_finite() && b > 0.0 && b <= crate::matching::MAX_SECONDS) {
+                return bad("matcher.budget_s", format!("{b} is outside (0, {}]", crate::matching::MAX_SECONDS));
             }
         }
         self.settings()?;

@@ -78,6 +78,31 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a grid of scenarios × algorithms × option sets × seeds in parallel, resumable, optionally one
+    /// shard of it: DIR/runs/ID/ per run, DIR/results.csv, DIR/sweep.json.
+    Sweep {
+        /// The grid file (TOML).
+        #[arg(long)]
+        grid: PathBuf,
+        /// Run only shard I of N (every N-th run, from the I-th): for job arrays.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Parallel runs.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// The sweep folder (finished runs in it are skipped).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Combine sweep folders (shards of one grid) into one.
+    Merge {
+        /// The sweep folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The merged folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Describe a network: nodes, links, zones, reachability, demand.
     Network {
         /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
@@ -330,6 +355,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Match { file, max_cardinality } => match_file(&file, max_cardinality),
         Command::Gap(a) => gap(a),
         Command::Simulate(a) => simulate(a),
+        Command::Sweep { grid, shard, jobs, out } => sweep(&grid, shard.as_deref(), jobs, &out),
+        Command::Merge { dirs, out } => {
+            let records = ridematch::report::sweep::merge(&dirs, &out)?;
+            say(&format!("merged {} runs from {} folders into {}", records.len(), dirs.len(), out.display()))?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Analyze { dir, out } => {
             let events = ridematch::report::sim::read_events(&dir.join(ridematch::report::sim::EVENTS_FILE))?;
             match out {
@@ -432,6 +463,44 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
         None => emit(None, &ridematch::sim::tables(&events)?.summary),
     }
+}
+
+fn sweep(
+    grid_file: &std::path::Path,
+    shard: Option<&str>,
+    jobs: usize,
+    out: &std::path::Path,
+) -> anyhow::Result<ExitCode> {
+    use ridematch::study::sweep::{Grid, Shard};
+    use std::io::IsTerminal;
+    if !(1..=256).contains(&jobs) {
+        return Err(ridematch::Error::invalid("--jobs", format!("{jobs} is outside 1..=256")).into());
+    }
+    let shard = shard.map(Shard::parse).transpose()?.unwrap_or(Shard::ALL);
+    let text =
+        std::fs::read_to_string(grid_file).map_err(|source| ridematch::Error::Io { path: grid_file.into(), source })?;
+    let grid = Grid::parse(grid_file, &text)?;
+    let base = grid_file.parent().unwrap_or(std::path::Path::new("."));
+    let runs = grid.expand(|f| ridematch::sim::Scenario::load(&base.join(f))).map_err(|e| e.in_file(grid_file))?;
+    let mine = shard.select(&runs).len();
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(mine as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, shard, jobs, out, &|_| bar.inc(1))?;
+    bar.finish_and_clear();
+    say(&format!(
+        "shard {}/{}: {} runs ({} run now, {} already finished); {} finished runs in {}",
+        shard.index,
+        shard.count,
+        mine,
+        outcome.ran,
+        outcome.skipped,
+        outcome.records.len(),
+        out.display()
+    ))?;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {

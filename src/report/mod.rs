@@ -4,4 +4,5 @@
 pub mod figures;
 pub mod gap;
 pub mod sim;
+pub mod sweep;
 pub mod table;

@@ -1,0 +1,342 @@
+//! A sweep's folder: one sub-folder per finished run (`runs/ID/`: `run.json`, `summary.json`, the
+//! CSV tables), `results.csv` (one row per run) and `sweep.json` (what the folder holds). Each run's
+//! folder is staged and moved into place when complete, so a killed sweep leaves only finished runs;
+//! started again on the same folder it skips them and redoes the rest. [`merge`] combines shards.
+
+use crate::io::{write_atomic, write_dir};
+use crate::report::sim::{csv_bytes, pretty, write, write_run_into};
+use crate::sim::{scenario_matcher, simulate, Quiet, Summary};
+use crate::study::sweep::{RunRecord, RunSpec, Shard};
+use crate::Error;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The folder of finished runs.
+pub const RUNS_DIR: &str = "runs";
+
+/// The sweep folder's manifest format.
+pub const SWEEP_FORMAT: &str = "ridematch-sweep";
+
+/// Its version.
+pub const SWEEP_VERSION: u32 = 1;
+
+/// `sweep.json`: which grid and toolkit made the folder, and which runs it holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// [`SWEEP_FORMAT`].
+    pub format: String,
+    /// [`SWEEP_VERSION`].
+    pub version: u32,
+    /// The toolkit's version.
+    pub ridematch_version: String,
+    /// The ILP backend compiled in.
+    pub backend: String,
+    /// The grid's name.
+    pub grid: String,
+    /// Every run of the grid (all shards), in grid order.
+    pub grid_runs: Vec<String>,
+    /// The shards that ran into this folder (`I/N`), or `merged`.
+    pub shards: Vec<String>,
+    /// The runs finished in this folder.
+    pub finished: Vec<String>,
+}
+
+/// One row of `results.csv`.
+#[derive(Clone, Debug, Serialize)]
+struct ResultRow<'a> {
+    id: &'a str,
+    scenario: &'a str,
+    algorithm: &'a str,
+    label: &'a str,
+    seed: u64,
+    end: &'static str,
+    service_rate: f64,
+    vkt_km_per_vehicle: f64,
+    detour_min: f64,
+    wait_min: f64,
+    traffic_travel_time_min: Option<f64>,
+    traffic_speed_kmh: Option<f64>,
+    assignments_per_vehicle: f64,
+    cost_time_s_per_update: f64,
+    solution_time_s_per_update: f64,
+    requests_total: usize,
+    requests_served: usize,
+    requests_expired: usize,
+    updates_cut: usize,
+    updates_solver_failure: usize,
+    wall_s: f64,
+}
+
+fn result_rows(records: &[RunRecord]) -> Result<Vec<u8>, Error> {
+    let rows: Vec<ResultRow<'_>> = records
+        .iter()
+        .map(|r| {
+            let s = &r.summary;
+            ResultRow {
+                id: &r.spec.id,
+                scenario: &r.spec.scenario_name,
+                algorithm: &r.spec.algorithm,
+                label: &r.spec.label,
+                seed: r.spec.seed,
+                end: match s.end {
+                    crate::sim::events::EndReason::Finished => "finished",
+                    crate::sim::events::EndReason::TimeCap => "time_cap",
+                },
+                service_rate: s.service_rate,
+                vkt_km_per_vehicle: s.vkt_km_per_vehicle,
+                detour_min: s.detour_min,
+                wait_min: s.wait_min,
+                traffic_travel_time_min: s.traffic_travel_time_min,
+                traffic_speed_kmh: s.traffic_speed_kmh,
+                assignments_per_vehicle: s.assignments_per_vehicle,
+                cost_time_s_per_update: s.cost_time_s_per_update,
+                solution_time_s_per_update: s.solution_time_s_per_update,
+                requests_total: s.requests_total,
+                requests_served: s.requests_served,
+                requests_expired: s.requests_expired,
+                updates_cut: s.updates_cut,
+                updates_solver_failure: s.updates_solver_failure,
+                wall_s: s.wall_time.total_s,
+            }
+        })
+        .collect();
+    csv_bytes("results.csv", &rows)
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Io { path: path.into(), source }
+}
+
+/// The finished run in `dir`, if its `run.json` and `summary.json` are there.
+///
+/// # Errors
+/// A file that exists but cannot be read or parsed.
+fn read_record(dir: &Path) -> Result<Option<RunRecord>, Error> {
+    let (run, summary) = (dir.join("run.json"), dir.join("summary.json"));
+    if !run.is_file() || !summary.is_file() {
+        return Ok(None);
+    }
+    let spec: RunSpec = crate::io::read_json(&run)?;
+    let summary: Summary = crate::io::read_json(&summary)?;
+    Ok(Some(RunRecord { spec, summary }))
+}
+
+/// Every finished run in the sweep folder `dir`, in id order.
+///
+/// # Errors
+/// A run folder that cannot be read.
+pub fn load_records(dir: &Path) -> Result<Vec<RunRecord>, Error> {
+    let runs = dir.join(RUNS_DIR);
+    if !runs.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&runs)
+        .map_err(io_err(&runs))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.is_dir() && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
+        .collect();
+    names.sort();
+    let mut out = Vec::with_capacity(names.len());
+    for p in names {
+        out.extend(read_record(&p)?);
+    }
+    Ok(out)
+}
+
+/// Runs `spec` and writes its folder `runs/ID` under `out` as one set.
+fn run_one(spec: &RunSpec, out: &Path) -> Result<RunRecord, Error> {
+    let network = crate::network::NetSpec::parse(&spec.scenario.network)?.load()?;
+    let matcher = scenario_matcher(&spec.scenario)?;
+    let events = simulate(&spec.scenario, &network, matcher.as_ref(), &mut Quiet)?;
+    let dir = out.join(RUNS_DIR).join(&spec.id);
+    let (tables, _) = write_dir(&dir, |staging| {
+        write(staging, "run.json", &pretty(spec)?)?;
+        write_run_into(staging, &events, false)
+    })?;
+    Ok(RunRecord { spec: spec.clone(), summary: tables.summary })
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug)]
+pub struct SweepOutcome {
+    /// Every finished run in the folder (earlier ones included), in id order.
+    pub records: Vec<RunRecord>,
+    /// Runs of this shard that were already finished and skipped.
+    pub skipped: usize,
+    /// Runs of this shard run now.
+    pub ran: usize,
+}
+
+/// Runs this shard of `runs` into `out` with `jobs` parallel runs, skipping runs already finished there
+/// (a finished run whose recorded spec differs from the grid's is refused: the folder belongs to another
+/// grid or build). `done` is called after each run. Then writes `results.csv` and `sweep.json`.
+///
+/// # Errors
+/// A folder made by another grid or version; a run that fails (the others still finish and are kept;
+/// the error lists every failed run).
+pub fn run_sweep(
+    grid_name: &str,
+    runs: &[RunSpec],
+    shard: Shard,
+    jobs: usize,
+    out: &Path,
+    done: &(dyn Fn(&RunSpec) + Sync),
+) -> Result<SweepOutcome, Error> {
+    let grid_runs: Vec<String> = runs.iter().map(|r| r.id.clone()).collect();
+    let manifest_path = out.join("sweep.json");
+    let mut shards = vec![format!("{}/{}", shard.index, shard.count)];
+    if manifest_path.is_file() {
+        let old: Manifest = crate::io::read_json(&manifest_path)?;
+        check_compatible(&manifest_path, &old, grid_name, &grid_runs)?;
+        shards.extend(old.shards);
+        shards.sort();
+        shards.dedup();
+    }
+    std::fs::create_dir_all(out.join(RUNS_DIR)).map_err(io_err(out))?;
+    remove_stale_staging(&out.join(RUNS_DIR))?;
+    let mine = shard.select(runs);
+    let mut todo = Vec::new();
+    let mut skipped = 0;
+    for spec in mine {
+        let dir = out.join(RUNS_DIR).join(&spec.id);
+        match read_record(&dir)? {
+            Some(rec) if rec.spec == *spec && rec.summary.ridematch_version == env!("CARGO_PKG_VERSION") => {
+                skipped += 1;
+                done(spec);
+            }
+            Some(_) => {
+                return Err(Error::invalid(
+                    dir.display().to_string(),
+                    "a finished run of another scenario, option set or build: use a fresh --out",
+                ))
+            }
+            None => todo.push(spec),
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| Error::internal("sweep", e.to_string()))?;
+    let results: Vec<(String, Result<RunRecord, Error>)> = pool.install(|| {
+        todo.par_iter()
+            .map(|spec| {
+                let r = run_one(spec, out);
+                done(spec);
+                (spec.id.clone(), r)
+            })
+            .collect()
+    });
+    let ran = results.iter().filter(|(_, r)| r.is_ok()).count();
+    let failed: Vec<Error> =
+        results.into_iter().filter_map(|(id, r)| r.err().map(|e| e.within(format!("run {id}")))).collect();
+    let records = load_records(out)?;
+    write_index(out, grid_name, grid_runs, shards, &records)?;
+    Error::from_problems(failed)?;
+    Ok(SweepOutcome { records, skipped, ran })
+}
+
+fn check_compatible(path: &Path, m: &Manifest, grid: &str, grid_runs: &[String]) -> Result<(), Error> {
+    let bad = |field: &str, msg: String| Err(Error::invalid(field, msg).in_file(path));
+    if m.format != SWEEP_FORMAT || m.version != SWEEP_VERSION {
+        return bad("format", format!("expected {SWEEP_FORMAT} version {SWEEP_VERSION}"));
+    }
+    if m.ridematch_version != env!("CARGO_PKG_VERSION") || m.backend != ridematch_solvers::lp::ilp_backend() {
+        return bad(
+            "ridematch_version",
+            format!(
+                "made by ridematch {} ({}), this is {} ({}): use a fresh folder",
+                m.ridematch_version,
+                m.backend,
+                env!("CARGO_PKG_VERSION"),
+                ridematch_solvers::lp::ilp_backend()
+            ),
+        );
+    }
+    if m.grid != grid || m.grid_runs != grid_runs {
+        return bad("grid", format!("made by grid '{}' with other runs: use a fresh folder", m.grid));
+    }
+    Ok(())
+}
+
+fn remove_stale_staging(runs: &Path) -> Result<(), Error> {
+    for e in std::fs::read_dir(runs).map_err(io_err(runs))?.filter_map(Result::ok) {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') && name.contains(".staging-") {
+            std::fs::remove_dir_all(e.path()).map_err(io_err(&e.path()))?;
+        }
+    }
+    Ok(())
+}
+
+fn write_index(
+    out: &Path,
+    grid: &str,
+    grid_runs: Vec<String>,
+    shards: Vec<String>,
+    records: &[RunRecord],
+) -> Result<(), Error> {
+    let manifest = Manifest {
+        format: SWEEP_FORMAT.into(),
+        version: SWEEP_VERSION,
+        ridematch_version: env!("CARGO_PKG_VERSION").into(),
+        backend: ridematch_solvers::lp::ilp_backend().into(),
+        grid: grid.into(),
+        grid_runs,
+        shards,
+        finished: records.iter().map(|r| r.spec.id.clone()).collect(),
+    };
+    write_atomic(&out.join("results.csv"), &result_rows(records)?)?;
+    write_atomic(&out.join("sweep.json"), &pretty(&manifest)?)
+}
+
+/// Combines the sweep folders `dirs` (shards of one grid) into `out`: every finished run copied, then
+/// `results.csv` and `sweep.json`. Written as one set.
+///
+/// # Errors
+/// A folder without `sweep.json`; folders of different grids, versions or backends; one run finished
+/// in two folders with different specs.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRecord>, Error> {
+    let mut first: Option<Manifest> = None;
+    let mut records: std::collections::BTreeMap<String, (PathBuf, RunRecord)> = Default::default();
+    for dir in dirs {
+        let path = dir.join("sweep.json");
+        let m: Manifest = crate::io::read_json(&path)?;
+        match &first {
+            None => {
+                check_compatible(&path, &m, &m.grid, &m.grid_runs)?;
+                first = Some(m);
+            }
+            Some(f) => check_compatible(&path, &m, &f.grid, &f.grid_runs)?,
+        }
+        for rec in load_records(dir)? {
+            let run_dir = dir.join(RUNS_DIR).join(&rec.spec.id);
+            if let Some((other, old)) = records.get(&rec.spec.id) {
+                if old.spec != rec.spec {
+                    return Err(Error::invalid(
+                        run_dir.display().to_string(),
+                        format!("run '{}' differs from the one in {}", rec.spec.id, other.display()),
+                    ));
+                }
+                continue;
+            }
+            records.insert(rec.spec.id.clone(), (run_dir, rec));
+        }
+    }
+    let Some(m) = first else { return Err(Error::invalid("merge", "no folder given")) };
+    let list: Vec<RunRecord> = records.values().map(|(_, r)| r.clone()).collect();
+    write_dir(out, |staging| {
+        for (id, (src, _)) in &records {
+            let dst = staging.join(RUNS_DIR).join(id);
+            std::fs::create_dir_all(&dst).map_err(io_err(&dst))?;
+            for e in std::fs::read_dir(src).map_err(io_err(src))?.filter_map(Result::ok) {
+                let to = dst.join(e.file_name());
+                std::fs::copy(e.path(), &to).map_err(io_err(&to))?;
+            }
+        }
+        write_index(staging, &m.grid, m.grid_runs.clone(), vec!["merged".into()], &list)
+    })?;
+    Ok(list)
+}

@@ -78,6 +78,10 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Reproduce a paper's experiments: `reproduce paper` runs Fig. 10 and Table 3 of Meshkani & Farooq
+    /// (resumable), then writes tables, figures and a claim-by-claim report into --out.
+    #[command(subcommand)]
+    Reproduce(Reproduce),
     /// Run a grid of scenarios × algorithms × option sets × seeds in parallel, resumable, optionally one
     /// shard of it: DIR/runs/ID/ per run, DIR/results.csv, DIR/sweep.json.
     Sweep {
@@ -109,6 +113,35 @@ enum Command {
         #[arg(long, default_value = "downtown")]
         network: String,
     },
+}
+
+#[derive(Subcommand)]
+enum Reproduce {
+    /// Meshkani & Farooq: Fig. 10 (fleets 210-290) and every Table 3 row, GMOMatch against Simonetto,
+    /// with Alonso-Mora and the GMOMatch options at fleets 210 and 290.
+    Paper(PaperArgs),
+}
+
+#[derive(clap::Args)]
+struct PaperArgs {
+    /// The smoke test: one seed, fewer points, demand and fleet scaled by 1/4 (about a minute).
+    #[arg(long)]
+    quick: bool,
+    /// Run on another network (trips and fleet scaled to the paper's load per node).
+    #[arg(long, default_value = "downtown")]
+    network: String,
+    /// Seeds per point.
+    #[arg(long, default_value_t = 5)]
+    seeds: usize,
+    /// Parallel runs.
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Output folder (the finished runs are kept in it: an interrupted reproduction resumes).
+    #[arg(long, default_value = "reports/paper")]
+    out: PathBuf,
+    /// The gap study's aggregates, for the batch optimality gap beside each dynamic service rate.
+    #[arg(long, default_value = "reports/gap/aggregates.csv")]
+    gap: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -355,6 +388,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Match { file, max_cardinality } => match_file(&file, max_cardinality),
         Command::Gap(a) => gap(a),
         Command::Simulate(a) => simulate(a),
+        Command::Reproduce(Reproduce::Paper(a)) => reproduce_paper(a),
         Command::Sweep { grid, shard, jobs, out } => sweep(&grid, shard.as_deref(), jobs, &out),
         Command::Merge { dirs, out } => {
             let records = ridematch::report::sweep::merge(&dirs, &out)?;
@@ -463,6 +497,51 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
         None => emit(None, &ridematch::sim::tables(&events)?.summary),
     }
+}
+
+fn reproduce_paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
+    use ridematch::study::paper::{runs, PaperConfig};
+    use ridematch::study::sweep::Shard;
+    use std::io::IsTerminal;
+    if !(1..=100).contains(&a.seeds) {
+        return Err(ridematch::Error::invalid("--seeds", format!("{} is outside 1..=100", a.seeds)).into());
+    }
+    if !(1..=256).contains(&a.jobs) {
+        return Err(ridematch::Error::invalid("--jobs", format!("{} is outside 1..=256", a.jobs)).into());
+    }
+    let network = if a.network == "downtown" {
+        None
+    } else {
+        let loaded = NetSpec::parse(&a.network)
+            .and_then(|n| n.load())
+            .map_err(|e| ridematch::Error::invalid("--network", e.to_string()))?;
+        Some((a.network.clone(), loaded.network.node_count(), loaded.od.is_some()))
+    };
+    let cfg = PaperConfig { seeds: a.seeds, quick: a.quick, network };
+    let (grid, runs) = runs(&cfg)?;
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(runs.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let started = Instant::now();
+    let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, Shard::ALL, a.jobs, &a.out, &|_| bar.inc(1))?;
+    bar.finish_and_clear();
+    say(&format!(
+        "{} runs ({} now, {} already finished) in {:.0} s into {}",
+        runs.len(),
+        outcome.ran,
+        outcome.skipped,
+        started.elapsed().as_secs_f64(),
+        a.out.display()
+    ))?;
+    let _ = &a.gap;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn sweep(

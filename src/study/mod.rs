@@ -3,6 +3,7 @@
 //! none reads files or prints: the CLI and [`crate::report`] write their results.
 
 pub mod gap;
+pub mod paper;
 pub mod stats;
 pub mod sweep;
 pub mod tu;

@@ -159,7 +159,7 @@ pub fn scenario(cfg: &PaperConfig, file: &str) -> Result<Scenario, Error> {
     if cfg.quick {
         scale *= QUICK_SCALE;
     }
-    if scale != 1.0 {
+    if cfg.quick || cfg.network.is_some() {
         s.demand.trips = (s.demand.trips * scale).round();
         s.fleet.size = ((s.fleet.size as f64 * scale).round() as usize).max(1);
     }

@@ -179,7 +179,7 @@ impl Grid {
         let mut ids = BTreeSet::new();
         for (g, group) in self.groups.iter().enumerate() {
             for file in &group.scenarios {
-                let base = read(file)?;
+                let base = read(file).map_err(|e| e.within(format!("group[{g}].scenarios")))?;
                 let name = if base.name.is_empty() {
                     Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
                 } else {

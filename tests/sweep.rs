@@ -1,0 +1,153 @@
+//! `ridematch sweep` and `ridematch merge` through the command line: a grid run as 3 shards and merged
+//! gives the same results as one run; a sweep killed midway and started again gives the same results as
+//! an uninterrupted one; a folder of another grid is refused; `reproduce paper --quick` writes a run per
+//! point.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const SCENARIO: &str = r#"
+version = 1
+name = "tiny"
+update_interval_s = 30
+[demand]
+trips = 120
+shared_share = 0.3
+start = "07:45"
+end = "07:50"
+[fleet]
+size = 8
+capacity = 4
+"#;
+
+const GRID: &str = r#"
+version = 1
+name = "tiny-grid"
+seeds = [1, 2, 3]
+[[group]]
+scenarios = ["tiny.toml"]
+algorithms = ["gmomatch", "simonetto"]
+"#;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ridematch"))
+}
+
+fn setup() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tiny.toml"), SCENARIO).unwrap();
+    let grid = dir.path().join("grid.toml");
+    std::fs::write(&grid, GRID).unwrap();
+    (dir, grid)
+}
+
+fn sweep(grid: &Path, out: &Path, extra: &[&str]) {
+    let o = bin().args(["sweep", "--grid"]).arg(grid).arg("--out").arg(out).args(extra).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// `results.csv` without its wall-clock columns.
+fn results(dir: &Path) -> Vec<Vec<String>> {
+    let mut r = csv::Reader::from_path(dir.join("results.csv")).unwrap();
+    let header = r.headers().unwrap().clone();
+    let keep: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| !["cost_time_s_per_update", "solution_time_s_per_update", "wall_s"].contains(h))
+        .map(|(i, _)| i)
+        .collect();
+    r.records().map(|rec| keep.iter().map(|&i| rec.as_ref().unwrap()[i].to_string()).collect()).collect()
+}
+
+#[test]
+fn three_shards_merged_equal_one_run() {
+    let (dir, grid) = setup();
+    let one = dir.path().join("one");
+    sweep(&grid, &one, &["--jobs", "2"]);
+    let mut shards = Vec::new();
+    for i in 0..3 {
+        let s = dir.path().join(format!("s{i}"));
+        sweep(&grid, &s, &["--shard", &format!("{i}/3")]);
+        shards.push(s);
+    }
+    let merged = dir.path().join("merged");
+    let o = bin().arg("merge").args(&shards).arg("--out").arg(&merged).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (a, b) = (results(&one), results(&merged));
+    assert_eq!(a.len(), 6);
+    assert_eq!(a, b);
+    // Each shard holds every third run.
+    assert_eq!(results(&shards[0]).len(), 2);
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_results() {
+    let (dir, grid) = setup();
+    let whole = dir.path().join("whole");
+    sweep(&grid, &whole, &[]);
+    let part = dir.path().join("part");
+    let mut child = bin()
+        .args(["sweep", "--grid"])
+        .arg(&grid)
+        .arg("--out")
+        .arg(&part)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it once the first run is finished (or let it end if it is faster than the poll).
+    let started = Instant::now();
+    let runs = part.join("runs");
+    let finished = |p: &Path| {
+        std::fs::read_dir(p).map_or(0, |d| {
+            d.filter_map(Result::ok).filter(|e| !e.file_name().to_string_lossy().starts_with('.')).count()
+        })
+    };
+    while finished(&runs) < 1 && started.elapsed() < Duration::from_secs(120) {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    let before = finished(&runs);
+    sweep(&grid, &part, &[]);
+    assert!(before >= 1, "the first run finished before the kill");
+    assert_eq!(results(&whole), results(&part));
+}
+
+#[test]
+fn a_folder_of_another_grid_is_refused() {
+    let (dir, grid) = setup();
+    let out = dir.path().join("out");
+    sweep(&grid, &out, &["--shard", "0/3"]);
+    let other = dir.path().join("other.toml");
+    std::fs::write(&other, GRID.replace("seeds = [1, 2, 3]", "seeds = [4]")).unwrap();
+    let o = bin().args(["sweep", "--grid"]).arg(&other).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sweep.json"), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn bad_grids_name_the_file_and_field() {
+    let (dir, _) = setup();
+    for (text, field) in [
+        (GRID.replace("seeds = [1, 2, 3]", "seeds = []"), "seeds"),
+        (GRID.replace("tiny.toml", "missing.toml"), "missing.toml"),
+        (GRID.replace("\"simonetto\"", "\"nope\""), "nope"),
+        (GRID.replace("name = ", "nme = "), "nme"),
+    ] {
+        let g = dir.path().join("bad.toml");
+        std::fs::write(&g, text).unwrap();
+        let out = dir.path().join("bad-out");
+        let o = bin().args(["sweep", "--grid"]).arg(&g).arg("--out").arg(&out).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("bad.toml") && err.contains(field), "{field}: {err}");
+        assert!(!out.exists(), "nothing written for a bad grid");
+    }
+    let o = bin().args(["sweep", "--grid", "x.toml", "--out", "y", "--shard", "3/3"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -7,8 +7,10 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// A chart: named series of `(x, y)` points.
-#[derive(Clone, Debug, PartialEq)]
+/// A chart: named series of `(x, y)` points drawn as lines, with optional per-series styles (colour,
+/// dash, a shaded band such as a 95 % confidence band) and point sets drawn as markers only (with
+/// optional error bars). The legend goes into the corner of the plot with the fewest points.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct LineChart {
     /// Title.
     pub title: String,
@@ -22,6 +24,47 @@ pub struct LineChart {
     pub log_y: bool,
     /// Draw a marker at every point.
     pub markers: bool,
+    /// How each series is drawn, by index into `series` (a missing entry: [`Style::default`]).
+    pub styles: Vec<Style>,
+    /// Point sets drawn as markers only, after the lines.
+    pub points: Vec<PointSet>,
+}
+
+/// How a series of a [`LineChart`] is drawn.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Style {
+    /// Palette colour (`None`: the series' own index), to draw a series in another one's colour.
+    pub color: Option<usize>,
+    /// A dashed line (e.g. a component drawn beside its total).
+    pub dashed: bool,
+    /// `(x, low, high)`: a band shaded in the series' colour under the lines.
+    pub band: Vec<(f64, f64, f64)>,
+}
+
+/// Markers without a line, e.g. published values or single runs beside the lines.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointSet {
+    /// Legend entry.
+    pub name: String,
+    /// `(x, y, half-width)`: a vertical error bar `y ± half-width` is drawn when it is positive.
+    pub points: Vec<(f64, f64, f64)>,
+    /// The marker's shape.
+    pub marker: Marker,
+    /// Palette colour.
+    pub color: usize,
+}
+
+/// A marker's shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Marker {
+    /// A filled circle.
+    Circle,
+    /// A filled square.
+    Square,
+    /// A filled triangle.
+    Triangle,
+    /// A diagonal cross (no fill), drawn large.
+    Cross,
 }
 
 const FONT_PATHS: [&str; 5] = [
@@ -88,51 +131,259 @@ fn bounds(points: impl Iterator<Item = (f64, f64)>) -> Option<(f64, f64, f64, f6
     })
 }
 
+/// `(x, y)` points.
+type Xy = Vec<(f64, f64)>;
+/// `(x, y, half-width)` or `(x, low, high)` points.
+type Xyz = Vec<(f64, f64, f64)>;
+
+/// What is drawn, finite and (on a log axis) positive only.
+struct Kept<'a> {
+    lines: Vec<(&'a str, Xy, Style)>,
+    points: Vec<(&'a PointSet, Xyz)>,
+}
+
+impl Kept<'_> {
+    /// Every drawn coordinate (lines, band edges, error-bar ends).
+    fn extent(&self, log_y: bool) -> Vec<(f64, f64)> {
+        let lines = self.lines.iter().flat_map(|(_, p, st)| {
+            p.iter().copied().chain(
+                st.band.iter().flat_map(|&(x, lo, hi)| [(x, lo), (x, hi)]).filter(move |&(_, y)| !log_y || y > 0.0),
+            )
+        });
+        let points = self.points.iter().flat_map(|(_, p)| p.iter().flat_map(|&(x, y, h)| [(x, y - h), (x, y + h)]));
+        lines.chain(points).collect()
+    }
+
+    /// Points along every line (segments sampled) and every marker, to place the legend.
+    fn samples(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for (_, p, _) in &self.lines {
+            for w in p.windows(2) {
+                out.extend((0..8).map(|k| {
+                    let t = f64::from(k) / 8.0;
+                    (w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1))
+                }));
+            }
+            out.extend(p.last().copied());
+        }
+        out.extend(self.points.iter().flat_map(|(_, p)| p.iter().map(|&(x, y, _)| (x, y))));
+        out
+    }
+}
+
+fn keep(c: &LineChart) -> Kept<'_> {
+    let ok = |x: f64, y: f64| x.is_finite() && y.is_finite() && (!c.log_y || y > 0.0);
+    let lines = c
+        .series
+        .iter()
+        .enumerate()
+        .map(|(i, (n, p))| {
+            let mut st = c.styles.get(i).cloned().unwrap_or_default();
+            st.color = Some(st.color.unwrap_or(i));
+            // On a log axis a band reaching 0 or below is kept, its low edge drawn at the axis' bottom.
+            st.band.retain(|&(x, lo, hi)| ok(x, hi) && lo.is_finite());
+            (n.as_str(), p.iter().copied().filter(|&(x, y)| ok(x, y)).collect(), st)
+        })
+        .collect();
+    let points = c
+        .points
+        .iter()
+        .map(|s| (s, s.points.iter().copied().filter(|&(x, y, h)| ok(x, y) && h.is_finite()).collect()))
+        .collect();
+    Kept { lines, points }
+}
+
+/// The share of the plot's height a legend of `rows` entries takes (about 5 % each).
+fn legend_share(rows: usize) -> f64 {
+    (0.05 * rows as f64 + 0.03).min(0.6)
+}
+
+/// Where the legend goes and whether the y range needs room for it: the first corner (upper left,
+/// upper right, lower right, lower left) whose legend-sized box (a third of the width, `share` of the
+/// height) holds none of `samples`; else the upper corner holding fewer, with room made above the data.
+fn legend_corner(
+    samples: &[(f64, f64)],
+    xr: (f64, f64),
+    yr: (f64, f64),
+    log_y: bool,
+    share: f64,
+) -> (SeriesLabelPosition, bool) {
+    let scale = |y: f64| if log_y { y.max(f64::MIN_POSITIVE).ln() } else { y };
+    let (ylo, yhi) = (scale(yr.0), scale(yr.1));
+    let norm = |&(x, y): &(f64, f64)| ((x - xr.0) / (xr.1 - xr.0), (scale(y) - ylo) / (yhi - ylo));
+    let count = |right: bool, upper: bool| {
+        let w = 0.36;
+        samples
+            .iter()
+            .map(norm)
+            .filter(|&(u, v)| {
+                (if right { u >= 1.0 - w } else { u <= w }) && (if upper { v >= 1.0 - share } else { v <= share })
+            })
+            .count()
+    };
+    let corners = [
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    if let Some((pos, _, _)) = corners.iter().find(|&&(_, right, upper)| count(right, upper) == 0) {
+        return (pos.clone(), false);
+    }
+    if count(true, true) < count(false, true) {
+        (SeriesLabelPosition::UpperRight, true)
+    } else {
+        (SeriesLabelPosition::UpperLeft, true)
+    }
+}
+
+/// The y range `(lo, hi)` (log values on a log axis) raised so that the top `share` of the plot is
+/// free for the legend.
+fn headroom((lo, hi): (f64, f64), share: f64) -> (f64, f64) {
+    (lo, hi + share / (1.0 - share) * (hi - lo))
+}
+
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &LineChart) -> Result<(), String> {
-    let keep = |&(x, y): &(f64, f64)| x.is_finite() && y.is_finite() && (!c.log_y || y > 0.0);
-    let series: Vec<(&String, Vec<(f64, f64)>)> =
-        c.series.iter().map(|(n, p)| (n, p.iter().copied().filter(keep).collect())).collect();
-    let (x0, x1, y0, y1) = bounds(series.iter().flat_map(|(_, p)| p.iter().copied())).unwrap_or((0.0, 1.0, 0.0, 1.0));
+    let kept = keep(c);
+    let (x0, x1, y0, y1) = bounds(kept.extent(c.log_y).into_iter()).unwrap_or((0.0, 1.0, 0.0, 1.0));
     let pad = |a: f64, b: f64| if b > a { 0.05 * (b - a) } else { 0.5_f64.max(a.abs() * 0.1) };
     let (xr, yr) = ((x0 - pad(x0, x1))..(x1 + pad(x0, x1)), (y0 - pad(y0, y1))..(y1 + pad(y0, y1)));
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let mut builder = ChartBuilder::on(&root);
     builder.caption(&c.title, ("sans-serif", 22)).margin(12).x_label_area_size(45).y_label_area_size(70);
+    let samples = kept.samples();
+    let share = legend_share(kept.lines.len() + kept.points.len());
+    let room = |(lo, hi): (f64, f64), make: bool| if make { headroom((lo, hi), share) } else { (lo, hi) };
     if c.log_y {
-        let yr = (y0 / 1.5)..(y1 * 1.5);
-        let mut chart = builder.build_cartesian_2d(xr, yr.log_scale()).map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc(&c.x_label).y_desc(&c.y_label).draw().map_err(|e| e.to_string())?;
-        plot(&mut chart, &series, c.markers)?;
+        let yr = (y0 / 1.5, y1 * 1.5);
+        let (corner, make) = legend_corner(&samples, (xr.start, xr.end), yr, true, share);
+        let (lo, hi) = room((yr.0.ln(), yr.1.ln()), make);
+        let mut chart = builder.build_cartesian_2d(xr, (lo.exp()..hi.exp()).log_scale()).map_err(|e| e.to_string())?;
+        mesh(&mut chart, c)?;
+        plot(&mut chart, &kept, c.markers, corner, lo.exp())?;
     } else {
-        let mut chart = builder.build_cartesian_2d(xr, yr).map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc(&c.x_label).y_desc(&c.y_label).draw().map_err(|e| e.to_string())?;
-        plot(&mut chart, &series, c.markers)?;
+        let (corner, make) = legend_corner(&samples, (xr.start, xr.end), (yr.start, yr.end), false, share);
+        let (lo, hi) = room((yr.start, yr.end), make);
+        let mut chart = builder.build_cartesian_2d(xr, lo..hi).map_err(|e| e.to_string())?;
+        mesh(&mut chart, c)?;
+        plot(&mut chart, &kept, c.markers, corner, lo)?;
     }
     root.present().map_err(|e| e.to_string())
 }
 
+/// The axes with their labels; whole numbers on the x axis without decimals.
+fn mesh<'a, DB: DrawingBackend + 'a, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>,
+    c: &LineChart,
+) -> Result<(), String>
+where
+    Y: plotters::coord::ranged1d::Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let x_tick = |v: &f64| if (v - v.round()).abs() < 1e-9 { format!("{v:.0}") } else { format!("{v}") };
+    chart
+        .configure_mesh()
+        .x_desc(&c.x_label)
+        .y_desc(&c.y_label)
+        .x_label_formatter(&x_tick)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// The palette (Okabe & Ito's colour-blind-safe colours, then greys), by index, cycling.
+fn color(i: usize) -> RGBAColor {
+    const PALETTE: [(u8, u8, u8); 8] = [
+        (0, 114, 178),
+        (213, 94, 0),
+        (0, 158, 115),
+        (204, 121, 167),
+        (230, 159, 0),
+        (86, 180, 233),
+        (0, 0, 0),
+        (128, 128, 128),
+    ];
+    let (r, g, b) = PALETTE[i % PALETTE.len()];
+    RGBColor(r, g, b).to_rgba()
+}
+
 fn plot<'a, DB: DrawingBackend + 'a, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>,
-    series: &[(&String, Vec<(f64, f64)>)],
+    kept: &Kept<'_>,
     markers: bool,
+    corner: SeriesLabelPosition,
+    y_floor: f64,
 ) -> Result<(), String>
 where
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
 {
-    for (i, (name, points)) in series.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
-        chart
-            .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
-            .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    let color_of = |st: &Style| color(st.color.unwrap_or(0));
+    for (_, _, st) in &kept.lines {
+        if st.band.len() >= 2 {
+            let upper = st.band.iter().map(|&(x, _, hi)| (x, hi));
+            let lower = st.band.iter().rev().map(|&(x, lo, _)| (x, lo.max(y_floor)));
+            let color = color_of(st);
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    upper.chain(lower).collect::<Vec<_>>(),
+                    color.mix(0.18).filled(),
+                )))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    for (name, points, st) in &kept.lines {
+        let color = color_of(st);
+        let line = color.stroke_width(2);
+        let drawn = if st.dashed {
+            chart.draw_series(DashedLineSeries::new(points.iter().copied(), 8, 5, line)).map_err(|e| e.to_string())?
+        } else {
+            chart.draw_series(LineSeries::new(points.iter().copied(), line)).map_err(|e| e.to_string())?
+        };
+        // A dashed line's legend is two dashes, a solid one's two joined segments.
+        let (a, b) = if st.dashed { (7, 13) } else { (10, 10) };
+        drawn.label(*name).legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (a, 0)], line)
+                + PathElement::new(vec![(b, 0), (20, 0)], line)
+        });
         if markers {
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(|e| e.to_string())?;
         }
     }
+    for (set, points) in &kept.points {
+        let color = color(set.color);
+        let bar = color.stroke_width(1);
+        let bars: Vec<&(f64, f64, f64)> = points.iter().filter(|&&(_, _, h)| h > 0.0).collect();
+        chart
+            .draw_series(bars.iter().map(|&&(x, y, h)| PathElement::new(vec![(x, y - h), (x, y + h)], bar)))
+            .map_err(|e| e.to_string())?;
+        for sign in [-1.0, 1.0] {
+            chart
+                .draw_series(bars.iter().map(|&&(x, y, h)| {
+                    EmptyElement::at((x, y + sign * h)) + PathElement::new(vec![(-5, 0), (5, 0)], bar)
+                }))
+                .map_err(|e| e.to_string())?;
+        }
+        let at = points.iter().map(|&(x, y, _)| (x, y));
+        let name = set.name.as_str();
+        let fill = color.filled();
+        let marker = set.marker;
+        let drawn = match marker {
+            Marker::Circle => chart.draw_series(at.map(|p| Circle::new(p, 4, fill))),
+            Marker::Square => {
+                chart.draw_series(at.map(|p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], fill)))
+            }
+            Marker::Triangle => chart.draw_series(at.map(|p| TriangleMarker::new(p, 6, fill))),
+            Marker::Cross => chart.draw_series(at.map(|p| Cross::new(p, 6, color.stroke_width(3)))),
+        };
+        drawn.map_err(|e| e.to_string())?.label(name).legend(move |(x, y)| match marker {
+            Marker::Circle => Circle::new((x + 10, y), 4, fill).into_dyn(),
+            Marker::Square => Rectangle::new([(x + 6, y - 4), (x + 14, y + 4)], fill).into_dyn(),
+            Marker::Triangle => TriangleMarker::new((x + 10, y), 6, fill).into_dyn(),
+            Marker::Cross => Cross::new((x + 10, y), 6, color.stroke_width(3)).into_dyn(),
+        });
+    }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(corner)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()

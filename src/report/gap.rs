@@ -321,6 +321,7 @@ fn figure_charts(study: &GapStudy) -> Vec<(&'static str, LineChart)> {
         series: per_size(&|a| a.served_gap.mean.map(|g| 100.0 * g)),
         log_y: false,
         markers: true,
+        ..LineChart::default()
     };
     let mut time_series = per_size(&|a| a.time_s.median.map(|t| 1e3 * t));
     let exact: Vec<(f64, f64)> = sizes
@@ -341,6 +342,7 @@ fn figure_charts(study: &GapStudy) -> Vec<(&'static str, LineChart)> {
         series: time_series,
         log_y: true,
         markers: true,
+        ..LineChart::default()
     };
     let ecdf = study
         .labels()
@@ -364,6 +366,7 @@ fn figure_charts(study: &GapStudy) -> Vec<(&'static str, LineChart)> {
         series: ecdf,
         log_y: false,
         markers: false,
+        ..LineChart::default()
     };
     vec![("served_gap_by_size", gap), ("time_by_size", time), ("weighted_gap_ecdf", dist)]
 }

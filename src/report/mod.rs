@@ -3,6 +3,7 @@
 
 pub mod figures;
 pub mod gap;
+pub mod paper;
 pub mod sim;
 pub mod sweep;
 pub mod table;

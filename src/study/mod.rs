@@ -3,6 +3,8 @@
 //! none reads files or prints: the CLI and [`crate::report`] write their results.
 
 pub mod gap;
+pub mod paper_claims;
+pub mod paper_stats;
 pub mod stats;
 pub mod sweep;
 pub mod tu;

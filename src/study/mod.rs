@@ -1,9 +1,12 @@
-//! Studies on generated instances: the optimality-gap study (SPEC §4) and the LP-relaxation / TU study
-//! (SPEC §5). Each takes a config and returns a serializable result with its per-instance records;
-//! none reads files or prints: the CLI and [`crate::report`] write their results.
+//! Studies: the optimality-gap study and the LP-relaxation / TU study on generated instances; sweeps of
+//! simulations and the paper's reproduction (its grid, aggregation over seeds and claims). Each takes a
+//! config and returns a serializable result; none writes files or prints: the CLI and
+//! [`crate::report`] write their results.
 
 pub mod gap;
 pub mod paper;
+pub mod paper_claims;
+pub mod paper_stats;
 pub mod stats;
 pub mod sweep;
 pub mod tu;

@@ -532,15 +532,22 @@ fn reproduce_paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, Shard::ALL, a.jobs, &a.out, &|_| bar.inc(1))?;
     bar.finish_and_clear();
+    let gap = if a.gap.is_file() { Some(ridematch::report::paper::read_gap_reference(&a.gap)?) } else { None };
+    let (report, files) = write_dir(&a.out, |staging| {
+        ridematch::report::paper::write_paper_report(&outcome.records, gap.as_ref(), staging)
+    })?;
+    let verdicts: Vec<String> =
+        report.claims.iter().map(|c| format!("  {:<24} {}", c.verdict.as_str(), c.statement)).collect();
     say(&format!(
-        "{} runs ({} now, {} already finished) in {:.0} s into {}",
+        "{} runs ({} now, {} already finished) in {:.0} s; the report ({} files) in {}\n{}",
         runs.len(),
         outcome.ran,
         outcome.skipped,
         started.elapsed().as_secs_f64(),
-        a.out.display()
+        files.len(),
+        a.out.display(),
+        verdicts.join("\n")
     ))?;
-    let _ = &a.gap;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -417,7 +417,11 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         bar
     });
     let mut watch = Watch { dump: a.dump_batches.as_ref().map(|_| BatchDump::default()), bar, start: None };
-    let events = simulate(&scenario, &network, matcher.as_ref(), &mut watch)?;
+    // Bad input found while the run starts (explicit nodes out of range, no OD demand) is the scenario's.
+    let events = simulate(&scenario, &network, matcher.as_ref(), &mut watch).map_err(|e| match e.kind() {
+        ridematch::ErrorKind::BadInput => e.in_file(&a.scenario),
+        _ => e,
+    })?;
     if let Some(bar) = &watch.bar {
         bar.finish_and_clear();
     }

@@ -189,6 +189,9 @@ pub enum Event {
         /// A gridlock move (it entered a full link).
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         forced: bool,
+        /// The vehicle still stood on the link when the run ended (`t_ms` is the end, not an exit).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        partial: bool,
     },
     /// An update: the batch and the matcher's call.
     Update {

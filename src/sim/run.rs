@@ -80,10 +80,12 @@ pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> 
         .map_err(|e| Error::invalid("matcher.algo", e.to_string()))
 }
 
-/// The demand a scenario describes on `network`, as OD slices.
+/// The demand a scenario describes on `network`, as OD slices (for a scenario that draws its trips,
+/// not one that lists them).
 ///
 /// # Errors
-/// `od = "network"` on a network without OD demand; no OD pair qualifies.
+/// `od = "network"` on a network without OD demand; no OD pair qualifies; `demand.trips` or
+/// `demand.shared_share` missing.
 pub fn demand_spec(scenario: &Scenario, network: &LoadedNetwork, free_flow: &TravelTimes) -> Result<DemandSpec, Error> {
     let d = &scenario.demand;
     let model =
@@ -103,8 +105,8 @@ pub fn demand_spec(scenario: &Scenario, network: &LoadedNetwork, free_flow: &Tra
         start,
         slice_s: scenario.slice_s(),
         slices: weights,
-        trips: d.trips,
-        shared_share: d.shared_share,
+        trips: d.trips.ok_or_else(|| Error::invalid("demand.trips", "missing"))?,
+        shared_share: d.shared_share.ok_or_else(|| Error::invalid("demand.shared_share", "missing"))?,
     };
     spec.validate()?;
     Ok(spec)
@@ -192,10 +194,25 @@ pub fn simulate(
     let started = Instant::now();
     let net = &network.network;
     let free_flow = Arc::new(network.oracle()?);
-    let spec = demand_spec(scenario, network, &free_flow)?;
-    let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-    demand_rng.set_stream(1);
-    let trips = draw_trips(&spec, &mut demand_rng)?;
+    scenario.check_network(net, &free_flow)?;
+    // The fleet is placed in proportion to these origin weights (`placement = "demand"`).
+    let (trips, origin_weights) = if scenario.demand.trip_list.is_empty() {
+        let spec = demand_spec(scenario, network, &free_flow)?;
+        let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+        demand_rng.set_stream(1);
+        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+        for &(o, _, w) in &spec.cells {
+            *by_origin.entry(o.index()).or_default() += w;
+        }
+        (draw_trips(&spec, &mut demand_rng)?, by_origin)
+    } else {
+        let trips = scenario.explicit_trips()?;
+        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+        for t in trips.iter().filter(|t| t.shared) {
+            *by_origin.entry(t.origin.index()).or_default() += 1.0;
+        }
+        (trips, by_origin)
+    };
     let background = scenario.traffic.background && scenario.traffic.mode != TrafficMode::Off;
     let shared_trips = trips.iter().filter(|t| t.shared).count();
     let private_trips = if background { trips.len() - shared_trips } else { 0 };
@@ -226,7 +243,7 @@ pub fn simulate(
         shared_trips,
         private_trips,
     });
-    sim.place_fleet(&spec)?;
+    sim.place_fleet(origin_weights)?;
     for i in 0..sim.trips.len() {
         let t = sim.trips[i];
         if t.shared {
@@ -268,23 +285,31 @@ impl Sim<'_> {
         self.timers.push(Reverse((at, self.seq, timer)));
     }
 
-    fn place_fleet(&mut self, spec: &DemandSpec) -> Result<(), Error> {
+    /// Places the fleet: at `fleet.nodes` when given, else drawn (seeded) in proportion to
+    /// `origin_weights` (`placement = "demand"`; uniform over the through nodes when no trip is shared)
+    /// or uniformly over the through nodes.
+    fn place_fleet(&mut self, origin_weights: BTreeMap<usize, f64>) -> Result<(), Error> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.scenario.seed);
         rng.set_stream(2);
+        let uniform = || self.net.nodes().filter(|(_, n)| n.through).map(|(i, _)| (i.index(), 1.0)).unzip();
         let (nodes, weights): (Vec<usize>, Vec<f64>) = match self.scenario.fleet.placement {
-            Placement::Demand => {
-                let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
-                for &(o, _, w) in &spec.cells {
-                    *by_origin.entry(o.index()).or_default() += w;
-                }
-                by_origin.into_iter().unzip()
-            }
-            Placement::Uniform => self.net.nodes().filter(|(_, n)| n.through).map(|(i, _)| (i.index(), 1.0)).unzip(),
+            Placement::Demand if !origin_weights.is_empty() => origin_weights.into_iter().unzip(),
+            Placement::Demand | Placement::Uniform => uniform(),
         };
-        let pick = WeightedIndex::new(&weights)
-            .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?;
+        let explicit = &self.scenario.fleet.nodes;
+        let pick = if explicit.is_empty() {
+            Some(
+                WeightedIndex::new(&weights)
+                    .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?,
+            )
+        } else {
+            None
+        };
         for v in 0..self.scenario.fleet.size {
-            let node = nodes[pick.sample(&mut rng)];
+            let node = match &pick {
+                Some(pick) => nodes[pick.sample(&mut rng)],
+                None => explicit[v] as usize,
+            };
             let agent = self.traffic.add_agent(node);
             self.who.push(Who::Vehicle(v as u32));
             self.fleet.push(FleetVehicle::new(agent, self.scenario.fleet.capacity, node));
@@ -330,6 +355,7 @@ impl Sim<'_> {
                 trip,
                 metres: self.net.link(tr.link).length_m as f64,
                 forced: tr.forced,
+                partial: false,
             });
         }
     }
@@ -355,6 +381,7 @@ impl Sim<'_> {
                     trip,
                     metres: self.net.link(link).length_m as f64 * share,
                     forced: false,
+                    partial: true,
                 });
             }
         }

@@ -4,6 +4,9 @@
 //! and the field. Values are checked when the file is read ([`Scenario::validate`]), so a run never
 //! starts on a scenario it cannot finish.
 
+use crate::ids::NodeId;
+use crate::network::TravelTimes;
+use crate::sim::demand::Trip;
 use crate::sim::traffic::{BprParams, QueueParams, TrafficMode};
 use crate::units::Seconds;
 use crate::Error;
@@ -81,10 +84,14 @@ pub struct DemandSection {
     /// The gravity model's decay scale, seconds (only with `od = "gravity"`).
     #[serde(default = "default_gravity_scale")]
     pub gravity_scale_s: f64,
-    /// Expected number of trips (shared and private) over the loading window.
-    pub trips: f64,
-    /// Share of the trips that ride share, in `[0, 1]`.
-    pub shared_share: f64,
+    /// Expected number of trips (shared and private) over the loading window. Required unless
+    /// `[[demand.trip]]` lists the trips, and then refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trips: Option<f64>,
+    /// Share of the trips that ride share, in `[0, 1]`. Required unless `[[demand.trip]]` lists the
+    /// trips, and then refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shared_share: Option<f64>,
     /// Start of the loading window, `HH:MM` or `HH:MM:SS`.
     #[serde(default = "default_start")]
     pub start: String,
@@ -100,6 +107,28 @@ pub struct DemandSection {
     /// Passengers per shared request.
     #[serde(default = "default_pax")]
     pub pax: u32,
+    /// Explicit trips (`[[demand.trip]]`), for hand-made scenarios. When the list is not empty the run
+    /// uses exactly these trips and draws none: `trips`, `shared_share` and `slice_weights` must then
+    /// be absent, and `od`, `gravity_scale_s` and `slice_min` are ignored. Trip ids follow request
+    /// time, then the order in the file.
+    #[serde(default, rename = "trip", skip_serializing_if = "Vec::is_empty")]
+    pub trip_list: Vec<TripEntry>,
+}
+
+/// One explicit trip of `[[demand.trip]]`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TripEntry {
+    /// Request (departure) time, `HH:MM` or `HH:MM:SS`, within the loading window
+    /// (`demand.start` ≤ time < `demand.end`).
+    pub time: String,
+    /// Origin node (0-based index in the network).
+    pub origin: u32,
+    /// Destination node, another than the origin and reachable from it.
+    pub destination: u32,
+    /// Whether the trip rides share; otherwise it drives as private background traffic.
+    #[serde(default = "default_true")]
+    pub shared: bool,
 }
 
 /// Where the fleet starts.
@@ -123,6 +152,10 @@ pub struct FleetSection {
     /// Initial positions.
     #[serde(default = "default_placement")]
     pub placement: Placement,
+    /// Explicit start nodes, one per vehicle (0-based node indices); when given, `placement` is
+    /// ignored.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub nodes: Vec<u32>,
 }
 
 /// `[matcher]`.
@@ -303,11 +336,27 @@ impl Scenario {
             return bad("end_cap_h", format!("{} is outside (0, 48]", self.end_cap_h));
         }
         let d = &self.demand;
-        if !(d.trips.is_finite() && (0.0..=MAX_TRIPS).contains(&d.trips)) {
-            return bad("demand.trips", format!("{} is outside 0..={MAX_TRIPS}", d.trips));
-        }
-        if !(d.shared_share.is_finite() && (0.0..=1.0).contains(&d.shared_share)) {
-            return bad("demand.shared_share", format!("{} is outside [0, 1]", d.shared_share));
+        if d.trip_list.is_empty() {
+            let trips = d.trips.ok_or_else(|| Error::invalid("demand.trips", "missing (or list [[demand.trip]])"))?;
+            if !(trips.is_finite() && (0.0..=MAX_TRIPS).contains(&trips)) {
+                return bad("demand.trips", format!("{trips} is outside 0..={MAX_TRIPS}"));
+            }
+            let share = d
+                .shared_share
+                .ok_or_else(|| Error::invalid("demand.shared_share", "missing (or list [[demand.trip]])"))?;
+            if !(share.is_finite() && (0.0..=1.0).contains(&share)) {
+                return bad("demand.shared_share", format!("{share} is outside [0, 1]"));
+            }
+        } else {
+            for (field, given) in [
+                ("demand.trips", d.trips.is_some()),
+                ("demand.shared_share", d.shared_share.is_some()),
+                ("demand.slice_weights", !d.slice_weights.is_empty()),
+            ] {
+                if given {
+                    return bad(field, "must be absent when [[demand.trip]] lists the trips".into());
+                }
+            }
         }
         if !(d.gravity_scale_s.is_finite() && d.gravity_scale_s > 0.0 && d.gravity_scale_s <= 1e6) {
             return bad("demand.gravity_scale_s", format!("{} is outside (0, 1e6]", d.gravity_scale_s));
@@ -337,6 +386,29 @@ impl Scenario {
         }
         if !(1..=100).contains(&self.fleet.capacity) {
             return bad("fleet.capacity", format!("{} is outside 1..=100", self.fleet.capacity));
+        }
+        if !self.fleet.nodes.is_empty() && self.fleet.nodes.len() != self.fleet.size {
+            return bad(
+                "fleet.nodes",
+                format!("{} start nodes for fleet.size = {}", self.fleet.nodes.len(), self.fleet.size),
+            );
+        }
+        for (i, t) in d.trip_list.iter().enumerate() {
+            let time = clock_seconds(&t.time).ok_or_else(|| {
+                Error::invalid(
+                    format!("demand.trip[{i}].time"),
+                    format!("'{}' is not a time HH:MM or HH:MM:SS", crate::error::clip(&t.time)),
+                )
+            })?;
+            if !(start..end).contains(&time) {
+                return bad(
+                    &format!("demand.trip[{i}].time"),
+                    format!("'{}' is outside the loading window [{}, {})", t.time, d.start, d.end),
+                );
+            }
+            if t.origin == t.destination {
+                return bad(&format!("demand.trip[{i}].destination"), format!("{} is the origin", t.destination));
+            }
         }
         let t = &self.traffic;
         for (field, v) in [
@@ -376,6 +448,59 @@ impl Scenario {
             })
         };
         Ok((parse("demand.start", &self.demand.start)?, parse("demand.end", &self.demand.end)?))
+    }
+
+    /// Checks what depends on the network: explicit trips' and start nodes' indices, and that each
+    /// explicit trip's destination is reachable from its origin under `free_flow`.
+    ///
+    /// # Errors
+    /// A node index out of range or an unreachable destination, naming the field
+    /// (`demand.trip[2].origin`, `fleet.nodes[0]`).
+    pub fn check_network(&self, net: &crate::network::RoadNetwork, free_flow: &TravelTimes) -> Result<(), Error> {
+        let n = net.node_count();
+        let out_of_range =
+            |field: String, node: u32| Error::invalid(field, format!("node {node} is not in the network (0..{n})"));
+        for (i, t) in self.demand.trip_list.iter().enumerate() {
+            for (name, node) in [("origin", t.origin), ("destination", t.destination)] {
+                if node as usize >= n {
+                    return Err(out_of_range(format!("demand.trip[{i}].{name}"), node));
+                }
+            }
+            if free_flow.tt(NodeId(t.origin), NodeId(t.destination)).is_none() {
+                return Err(Error::invalid(
+                    format!("demand.trip[{i}].destination"),
+                    format!("node {} is not reachable from node {}", t.destination, t.origin),
+                ));
+            }
+        }
+        if let Some((i, &node)) = self.fleet.nodes.iter().enumerate().find(|(_, &v)| v as usize >= n) {
+            return Err(out_of_range(format!("fleet.nodes[{i}]"), node));
+        }
+        Ok(())
+    }
+
+    /// The explicit trips of `[[demand.trip]]` in id order: by request time, then file order.
+    ///
+    /// # Errors
+    /// A time that is not `HH:MM` or `HH:MM:SS` (a scenario that skipped [`Scenario::validate`]).
+    pub fn explicit_trips(&self) -> Result<Vec<Trip>, Error> {
+        let mut trips = self
+            .demand
+            .trip_list
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let time = clock_seconds(&t.time)
+                    .ok_or_else(|| Error::invalid(format!("demand.trip[{i}].time"), "not a time HH:MM or HH:MM:SS"))?;
+                Ok(Trip { id: 0, origin: NodeId(t.origin), destination: NodeId(t.destination), time, shared: t.shared })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        // Stable: equal times keep the file's order.
+        trips.sort_by_key(|t| t.time);
+        for (i, t) in trips.iter_mut().enumerate() {
+            t.id = i as u32;
+        }
+        Ok(trips)
     }
 
     /// The slice length in whole seconds.

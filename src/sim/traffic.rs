@@ -312,11 +312,14 @@ impl Traffic {
     }
 
     /// Replaces the links after `agent`'s current one (or its whole route while it waits to depart)
-    /// by `rest`, which must start at the current link's end node (the departure node).
+    /// by `rest`, which must start at the current link's end node (the departure node). An agent
+    /// blocked by a full link that the new route still takes next stays blocked as it was: its place
+    /// among the waiting and its time for the gridlock rule are kept.
     pub fn reroute(&mut self, agent: AgentId, rest: Vec<usize>) {
         let i = agent.0 as usize;
         match self.agents[i].position {
             Position::AtNode(_) => {}
+            Position::Departing { link, .. } if rest.first() == Some(&link) => self.agents[i].route = rest,
             Position::Departing { node, link } => {
                 debug_assert!(rest.first().is_none_or(|&l| self.links[l].from == node));
                 self.links[link].waiting.retain(|x| *x != Waiter::Departure(agent));
@@ -335,7 +338,8 @@ impl Traffic {
                 a.route.extend(rest);
                 // A blocked head waiting for another link re-evaluates now.
                 let is_head = self.links[link].queue.front().is_some_and(|&(h, _)| h == agent);
-                if let (true, Some(old)) = (is_head, old_next) {
+                let new_next = self.agents[i].route.get(self.agents[i].at + 1).copied();
+                if let (true, Some(old), true) = (is_head, old_next, new_next != old_next) {
                     if self.links[link].blocked_since.is_some() {
                         self.links[old].waiting.retain(|x| *x != Waiter::Head(link));
                         self.links[link].blocked_since = None;

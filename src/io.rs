@@ -82,15 +82,25 @@ pub fn oracle_for(spec: &str) -> Result<Arc<TravelTimes>, Error> {
     Ok(Arc::new(net.oracle()?))
 }
 
-/// Reads and validates an instance file, building its network's oracle.
+/// Reads and validates an instance file, building its network's oracle (from its `link_times_s` when
+/// it has them, else at free flow).
 ///
 /// # Errors
 /// Any problem, with the file's name in front.
 pub fn load_instance(path: &Path) -> Result<Instance, Error> {
     let file: InstanceFile = read_json(path)?;
     // The network's own error may name a TNTP file or folder; the instance file and field come first.
-    let oracle = oracle_for(&file.network)
-        .map_err(|e| Error::InFile { path: path.into(), source: Box::new(Error::invalid("network", e.to_string())) })?;
+    let in_file = |field: &str, e: Error| Error::InFile {
+        path: path.into(),
+        source: Box::new(Error::invalid(field, e.to_string())),
+    };
+    let oracle = match &file.link_times_s {
+        None => oracle_for(&file.network).map_err(|e| in_file("network", e))?,
+        Some(times) => {
+            let net = NetSpec::parse(&file.network).and_then(|n| n.load()).map_err(|e| in_file("network", e))?;
+            Arc::new(TravelTimes::build(&net.network, times).map_err(|e| in_file("link_times_s", e))?)
+        }
+    };
     Instance::new(file, oracle).map_err(|e| e.in_file(path))
 }
 

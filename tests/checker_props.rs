@@ -279,6 +279,7 @@ fn world(seed: u64) -> World {
         dwell_s: dwell,
         requests: vec![],
         vehicles: vec![],
+        link_times_s: None,
         meta: BTreeMap::new(),
     };
     // Existing plans: a random valid interleaving, or the sequential order if that overloads; windows
@@ -570,6 +571,7 @@ fn line_instance(dwell: i64, capacity: u32) -> Instance {
             assigned: vec![],
             plan: vec![Stop::dropoff(RequestId(2))],
         }],
+        link_times_s: None,
         meta: BTreeMap::new(),
     };
     Instance::new(file, oracle).unwrap()

@@ -91,17 +91,11 @@ fn instance_file() -> impl Strategy<Value = InstanceFile> {
         any::<i64>(),
         prop::collection::vec(request(), 0..5),
         prop::collection::vec(vehicle(), 0..4),
+        prop::option::of(prop::collection::vec(any::<i64>(), 0..4)),
         meta(),
     )
-        .prop_map(|(format, version, network, now, dwell_s, requests, vehicles, meta)| InstanceFile {
-            format,
-            version,
-            network,
-            now,
-            dwell_s,
-            requests,
-            vehicles,
-            meta,
+        .prop_map(|(format, version, network, now, dwell_s, requests, vehicles, link_times_s, meta)| {
+            InstanceFile { format, version, network, now, dwell_s, requests, vehicles, link_times_s, meta }
         })
 }
 

@@ -36,7 +36,7 @@ fn keys_become_dense_ids_and_map_back() {
     ];
     let plan = vec![(7, StopKind::Pickup), (7, StopKind::Dropoff)];
     let vehs = [vehicle(5, 1, 100, vec![7], plan.clone()), vehicle(2, 3, 100, vec![], vec![])];
-    let b = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, oracle).unwrap();
+    let b = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, oracle, None).unwrap();
     assert!(b.lateness.is_empty());
     // Requests in key order: 3 → 0, 7 → 1, 10 → 2; vehicles in the order given.
     assert_eq!(
@@ -61,8 +61,8 @@ fn a_plan_made_late_by_congestion_widens_its_windows() {
     let slow = Arc::new(TravelTimes::build(&net, &slow).unwrap());
     let reqs = [request(7, 1, 3, 100, 125, 170, 40)];
     let vehs = [vehicle(0, 0, 100, vec![7], vec![(7, StopKind::Pickup), (7, StopKind::Dropoff)])];
-    assert!(build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, free).unwrap().lateness.is_empty());
-    let b = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, slow).unwrap();
+    assert!(build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, free, None).unwrap().lateness.is_empty());
+    let b = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, slow, None).unwrap();
     assert_eq!(
         b.lateness,
         [
@@ -81,10 +81,10 @@ fn a_plan_made_late_by_congestion_widens_its_windows() {
 fn an_inconsistent_state_is_an_error_naming_it() {
     let oracle = Arc::new(TravelTimes::free_flow(&grid(1, 4)).unwrap());
     let twice = [request(1, 0, 3, 100, 400, 500, 60), request(1, 1, 2, 100, 400, 500, 20)];
-    let e = build_live_batch("grid:1x4", 100, 0, &twice, &[], oracle.clone()).unwrap_err().to_string();
+    let e = build_live_batch("grid:1x4", 100, 0, &twice, &[], oracle.clone(), None).unwrap_err().to_string();
     assert!(e.contains("request key 1 given twice"), "{e}");
     let reqs = [request(1, 0, 3, 100, 400, 500, 60)];
     let vehs = [vehicle(9, 0, 100, vec![2], vec![(2, StopKind::Pickup), (2, StopKind::Dropoff)])];
-    let e = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, oracle).unwrap_err().to_string();
+    let e = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, oracle, None).unwrap_err().to_string();
     assert!(e.contains("live vehicle 9") && e.contains("unknown request key 2"), "{e}");
 }

@@ -111,8 +111,9 @@ pub struct LiveBatch {
 }
 
 /// Builds the batch at `now` of `requests` (the open ones and every one a vehicle holds) and `vehicles`,
-/// on the network `network` (its NET spec, for the file) with `oracle`'s travel times. Requests get
-/// dense ids in key order, vehicles in the order given.
+/// on the network `network` (its NET spec, for the file) with `oracle`'s travel times, built from
+/// `link_times_s` when given (they go into the file, so that the batch re-reads with the same times).
+/// Requests get dense ids in key order, vehicles in the order given.
 ///
 /// # Errors
 /// Keys given twice, a vehicle holding an unknown key, or any other problem [`Instance::new`] finds
@@ -125,6 +126,7 @@ pub fn build_live_batch(
     requests: &[LiveRequest],
     vehicles: &[LiveVehicle],
     oracle: Arc<TravelTimes>,
+    link_times_s: Option<&[Seconds]>,
 ) -> Result<LiveBatch, Error> {
     let mut order: Vec<&LiveRequest> = requests.iter().collect();
     order.sort_by_key(|r| r.key);
@@ -172,6 +174,7 @@ pub fn build_live_batch(
     }
     let mut file = InstanceFile::new(network, now, reqs, vehs);
     file.dwell_s = dwell_s;
+    file.link_times_s = link_times_s.map(<[Seconds]>::to_vec);
     if let Ok(instance) = Instance::new(file.clone(), Arc::clone(&oracle)) {
         return Ok(LiveBatch { instance, ids, lateness: Vec::new() });
     }

@@ -185,6 +185,7 @@ pub fn generate_batch(
         dwell_s: 0,
         requests,
         vehicles,
+        link_times_s: None,
         meta,
     };
     Instance::new(file, Arc::clone(oracle))

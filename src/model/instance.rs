@@ -35,6 +35,10 @@ pub struct InstanceFile {
     pub requests: Vec<Request>,
     /// Vehicles; `vehicles[i].id` must be `i`.
     pub vehicles: Vec<Vehicle>,
+    /// The link travel times in force, seconds per link in the network's order, when they are not the
+    /// free-flow times (a simulator's batch under traffic); the reader builds the oracle from them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_times_s: Option<Vec<Seconds>>,
     /// Provenance (generator, seed, parameters); not interpreted.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub meta: BTreeMap<String, serde_json::Value>,
@@ -51,6 +55,7 @@ impl InstanceFile {
             dwell_s: 0,
             requests,
             vehicles,
+            link_times_s: None,
             meta: BTreeMap::new(),
         }
     }

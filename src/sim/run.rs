@@ -296,20 +296,14 @@ impl Sim<'_> {
             Placement::Demand if !origin_weights.is_empty() => origin_weights.into_iter().unzip(),
             Placement::Demand | Placement::Uniform => uniform(),
         };
-        let explicit = &self.scenario.fleet.nodes;
-        let pick = if explicit.is_empty() {
-            Some(
-                WeightedIndex::new(&weights)
-                    .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?,
-            )
+        let starts: Vec<usize> = if self.scenario.fleet.nodes.is_empty() {
+            let pick = WeightedIndex::new(&weights)
+                .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?;
+            (0..self.scenario.fleet.size).map(|_| nodes[pick.sample(&mut rng)]).collect()
         } else {
-            None
+            self.scenario.fleet.nodes.iter().map(|&n| n as usize).collect()
         };
-        for v in 0..self.scenario.fleet.size {
-            let node = match &pick {
-                Some(pick) => nodes[pick.sample(&mut rng)],
-                None => explicit[v] as usize,
-            };
+        for (v, node) in starts.into_iter().enumerate() {
             let agent = self.traffic.add_agent(node);
             self.who.push(Who::Vehicle(v as u32));
             self.fleet.push(FleetVehicle::new(agent, self.scenario.fleet.capacity, node));
@@ -631,12 +625,13 @@ impl Sim<'_> {
             &requests,
             &vehicles,
             Arc::clone(&self.oracle),
+            // The estimates the oracle was built from, so that a dumped batch re-checks with them.
+            (self.traffic.mode() != TrafficMode::Off).then_some(link_times),
         )
         .map_err(|e| Error::internal(format!("simulation update at {t_k} s"), e.to_string()))?;
         for l in &live.lateness {
             self.events.push(Event::Widen { t: t_k, request: l.request, kind: l.kind, late_s: l.late_s });
         }
-        let _ = link_times;
         let (solution, rebalancing, status) = match crate::matching::solve(matcher, &live.instance) {
             Ok(sol) => {
                 let moves = rebalancing_moves(&sol);

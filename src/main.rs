@@ -377,7 +377,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     if let Some(seed) = a.seed {
         scenario.seed = seed;
     }
-    scenario.apply_overrides(&a.set)?;
+    scenario.apply_overrides(&a.set).map_err(|e| e.in_file(&a.scenario))?;
     scenario.validate().map_err(|e| e.in_file(&a.scenario))?;
     let matcher = scenario_matcher(&scenario).map_err(|e| e.in_file(&a.scenario))?;
     let network = NetSpec::parse(&scenario.network)

@@ -295,7 +295,10 @@ impl Scenario {
     /// As [`Scenario::load`].
     pub fn parse(path: &Path, text: &str) -> Result<Self, Error> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let scenario: Scenario = toml::from_str(text).map_err(|e| {
+        let scenario: Scenario = serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(|e| {
+            // The field's path (`fleet.capacity`) where serde knows it: a type error's message lacks it.
+            let field = Some(e.path().to_string()).filter(|f| f != "." && f != "?");
+            let e = e.into_inner();
             let (line, col) = e
                 .span()
                 .map(|s| {
@@ -305,7 +308,12 @@ impl Scenario {
                 .unwrap_or((0, 0));
             Error::Document {
                 path: path.into(),
-                field: if line > 0 { format!("line {line}, column {col}") } else { "(document)".into() },
+                field: match (field, line) {
+                    (None, 0) => "(document)".into(),
+                    (None, _) => format!("line {line}, column {col}"),
+                    (Some(f), 0) => f,
+                    (Some(f), _) => format!("{f} (line {line}, column {col})"),
+                },
                 msg: crate::error::clip_middle(e.message()),
             }
         })?;

@@ -239,3 +239,70 @@ fn a_blocked_shared_vehicle_moves_on_after_stuck_s_despite_rerouting() {
     assert_eq!(gridlock_moves, 2);
     assert_eq!(trip_links(&events, 1), [(2, 27_910, 27_960)]);
 }
+
+/// The time cap: r0 at 27,900 from 0 to 8 (80 s) with `end_cap_h = 0.01` (36 s after the last reveal,
+/// cap 27,936). The vehicle picks r0 up at 27,900 and leaves links at 27,920, 27,940 and 27,960; the
+/// update 27,960 is past the cap, so the run stops there with r0 on board, unfinished, and the fourth
+/// link (entered at 27,960) logged as a partial traversal of 0 m.
+#[test]
+fn a_run_past_its_time_cap_stops_and_says_so() {
+    let text = toml("grid:3x3", "update_interval_s = 30\nend_cap_h = 0.01", &[("07:45", 0, 8, true)], &[0], 2, "");
+    let events = run_ok(&text);
+    assert_eq!(end(&events), (27_960, EndReason::TimeCap));
+    assert_eq!(pickups_s(&events), [(0, 0, 27_900)]);
+    assert!(dropoffs_s(&events).is_empty());
+    let links = vehicle_links(&events, 0);
+    assert_eq!(
+        links.iter().map(|l| (l.1, l.2)).collect::<Vec<_>>(),
+        [(27_900, 27_920), (27_920, 27_940), (27_940, 27_960), (27_960, 27_960)]
+    );
+    let partial: Vec<_> = events
+        .iter()
+        .filter_map(|e| match *e {
+            Event::Link { partial, metres, .. } => Some((partial, metres)),
+            _ => None,
+        })
+        .collect();
+    assert!(partial[..3].iter().all(|&(p, m)| !p && (m - 200.0).abs() < 1e-9));
+    assert!(partial[3].0 && partial[3].1.abs() < 1e-9);
+    let t = tables(&events).unwrap();
+    assert_eq!(t.requests[0].status, "unfinished");
+    assert_eq!((t.summary.requests_unfinished, t.summary.requests_served, t.summary.requests_expired), (1, 0, 0));
+    assert!((t.summary.vkt_km_per_vehicle - 0.6).abs() < 1e-9);
+}
+
+/// Rebalancing (Alonso-Mora, on by default): r0 at 27,910 from 8 to 5 with f = 1 min cannot be reached
+/// from node 0 (as in the expiry test), so at 27,930 the idle vehicle is sent to its origin, node 8
+/// (80 s away). r0 expires at 27,990 and the run ends there, the vehicle having left three links
+/// (27,950, 27,970, 27,990) and standing at the start of the fourth: a partial traversal.
+#[test]
+fn an_idle_vehicle_rebalances_to_an_ignored_origin() {
+    let top = "update_interval_s = 30\nflexibility_min = 1\n[matcher]\nalgo = \"alonso-mora\"";
+    let events = run_ok(&toml("grid:3x3", top, &[("07:45:10", 8, 5, true)], &[0], 2, ""));
+    let moves: Vec<_> = events
+        .iter()
+        .filter_map(|e| if let Event::Rebalance { t, vehicle, node } = *e { Some((t, vehicle, node)) } else { None })
+        .collect();
+    assert_eq!(moves, [(27_930, 0, 8)]);
+    assert_eq!(expiries(&events), [(0, 27_990)]);
+    assert_eq!(end(&events), (27_990, EndReason::Finished));
+    let links = vehicle_links(&events, 0);
+    assert_eq!(links.iter().map(|l| l.2).collect::<Vec<_>>(), [27_950, 27_970, 27_990, 27_990]);
+    let net = load("grid:3x3").network;
+    assert_eq!(net.link_ends(links[3].0 as usize).1 .0, 8, "the fourth link ends at node 8");
+}
+
+/// BPR on `grid:1x3`: `flow_capacity_factor = 1/150` leaves link 0 (0 → 1) 12 veh/h, and an entry counts
+/// as 3600 / 300 = 12 veh/h over the trailing 5 minutes, so the `n`-th entry in the window takes
+/// `20 · (1 + 0.15 · n⁴)` s: 23 s for the first, 68 s for the second. Two private trips 0 → 1 at
+/// 27,900 arrive at 27,923 and 27,968; the mean private trip time is 45.5 s.
+#[test]
+fn bpr_times_grow_with_the_trailing_entry_flow() {
+    let trips = [("07:45", 0, 1, false), ("07:45", 0, 1, false), ("07:46", 2, 1, true)];
+    let traffic = "mode = \"bpr\"\nflow_capacity_factor = 0.006666666666666667";
+    let events = run_ok(&toml("grid:1x3", "update_interval_s = 30", &trips, &[2], 1, traffic));
+    assert_eq!(trip_links(&events, 0), [(0, 27_900, 27_923)]);
+    assert_eq!(trip_links(&events, 1), [(0, 27_900, 27_968)]);
+    let s = tables(&events).unwrap().summary;
+    assert!((s.traffic_travel_time_min.unwrap() - 45.5 / 60.0).abs() < 1e-12);
+}

@@ -148,6 +148,12 @@ fn explicit_trips_are_checked_field_by_field() {
     refused(&with("[demand]", "[demand]\nshared_share = 0.5"), &[], &["demand.shared_share", "absent"]);
     let no_trips = "version = 1\n[demand]\nshared_share = 0.5\n[fleet]\nsize = 1\ncapacity = 2\n";
     refused(no_trips, &[], &["demand.trips", "missing"]);
+    // Drawn trips: a loading window of 1 minute is no whole number of 5-minute slices (the last slice
+    // would draw request times up to 4 minutes past demand.end).
+    let partial = no_trips.replace("[demand]", "[demand]\ntrips = 10\nstart = \"07:45\"\nend = \"07:46\"");
+    refused(&partial, &[], &["demand.end", "whole number of slices"]);
+    // Half-minute slices fit.
+    sim::scenario(&partial.replace("[demand]", "[demand]\nslice_min = 0.5"));
 }
 
 #[test]

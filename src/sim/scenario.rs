@@ -95,7 +95,8 @@ pub struct DemandSection {
     /// Start of the loading window, `HH:MM` or `HH:MM:SS`.
     #[serde(default = "default_start")]
     pub start: String,
-    /// End of the loading window, `HH:MM` or `HH:MM:SS`.
+    /// End of the loading window, `HH:MM` or `HH:MM:SS`; when the trips are drawn, a whole number of
+    /// slices after `start`.
     #[serde(default = "default_end")]
     pub end: String,
     /// Slice length, minutes (the paper's 5).
@@ -375,6 +376,16 @@ impl Scenario {
         }
         if !(d.slice_min.is_finite() && d.slice_min >= 1.0 / 60.0 && d.slice_min <= 1440.0) {
             return bad("demand.slice_min", format!("{} is outside [1 s, 1440 min]", d.slice_min));
+        }
+        // A partial last slice would draw request times past demand.end (its times span a whole slice).
+        if d.trip_list.is_empty() && (end - start) % self.slice_s() != 0 {
+            return bad(
+                "demand.end",
+                format!(
+                    "the loading window {}-{} is not a whole number of slices of demand.slice_min = {} min",
+                    d.start, d.end, d.slice_min
+                ),
+            );
         }
         let slices = self.slice_count(start, end);
         if !d.slice_weights.is_empty() && d.slice_weights.len() != slices {

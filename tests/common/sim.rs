@@ -147,7 +147,7 @@ struct Trace {
 /// Every invariant of SIMULATION §6 that the log alone shows, as a list of problems (empty: all
 /// hold): requests conserved (served + expired = total when the run finished), nobody picked up or
 /// dropped off twice, a rider dropped by the vehicle that picked them up, occupancy within capacity at
-/// every moment, each vehicle at a stop's node when it serves it, consecutive links of one vehicle or
+/// every moment, request times within the loading window, each vehicle at a stop's node when it serves it, consecutive links of one vehicle or
 /// trip adjacent (`link_ends`), no complete traversal faster than free flow; with `traffic = "off"`
 /// also no widened window and every stop within its window.
 pub fn invariants(events: &[Event], net: &RoadNetwork) -> Vec<String> {
@@ -159,6 +159,7 @@ pub fn invariants(events: &[Event], net: &RoadNetwork) -> Vec<String> {
         return vec!["the last event is not 'end'".into()];
     };
     let capacity = scenario.fleet.capacity;
+    let (start, end) = scenario.loading_window().unwrap();
     let mut revealed: BTreeMap<u32, Revealed> = BTreeMap::new();
     let mut trace: BTreeMap<u32, Trace> = BTreeMap::new();
     // Each vehicle's node (where it stands or the end of its last link) and load.
@@ -172,6 +173,9 @@ pub fn invariants(events: &[Event], net: &RoadNetwork) -> Vec<String> {
         match *ev {
             Event::Place { vehicle, node } => at[vehicle as usize] = Some(node),
             Event::Reveal { t, request, origin, destination, pax, latest_departure, latest_arrival, .. } => {
+                if !(start..end).contains(&t) {
+                    bad.push(format!("request {request} revealed at {t}, outside the loading window [{start}, {end})"));
+                }
                 let r = Revealed { t, origin, destination, pax, q: latest_departure, l: latest_arrival };
                 revealed.insert(request, r);
                 trace.insert(request, Trace::default());

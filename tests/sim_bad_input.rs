@@ -161,3 +161,22 @@ fn explicit_start_nodes_are_checked() {
     refused(&with("nodes = [4]", "nodes = [9]"), &[], &["fleet.nodes[0]", "node 9"]);
     refused(&with("nodes = [4]", "nodes = [4, 5]"), &[], &["fleet.nodes", "2 start nodes", "fleet.size = 1"]);
 }
+
+/// SIMULATION §6: in simulation a matcher's limits are deterministic caps unless the scenario sets
+/// `matcher.wall_clock_limits = true`; a wall-clock option, or Alonso-Mora's published preset (which
+/// has wall-clock budgets), is refused otherwise.
+#[test]
+fn wall_clock_limits_are_refused_unless_asked_for() {
+    let am = ["--algo", "alonso-mora"];
+    refused(
+        VALID,
+        &[&am[..], &["--set", "preset=published"]].concat(),
+        &["matcher.options.preset", "wall_clock_limits"],
+    );
+    refused(
+        VALID,
+        &[&am[..], &["--set", "ilp_time_limit_s=5"]].concat(),
+        &["matcher.options.ilp_time_limit_s", "wall_clock_limits"],
+    );
+    refused(VALID, &["--algo", "exact", "--set", "time_limit_s=5"], &["matcher.options.time_limit_s"]);
+}

@@ -56,10 +56,12 @@ impl Observer for Quiet {}
 
 /// The matcher a scenario names, configured by its options. Unless the scenario asks for wall-clock
 /// limits, Alonso-Mora runs with `preset=deterministic` (work limits only) and no wall-clock option is
-/// accepted, so that a run is reproducible.
+/// accepted (nor Alonso-Mora's `preset=published`, which has wall-clock budgets), so that a run is
+/// reproducible.
 ///
 /// # Errors
-/// An unknown algorithm or option, or a wall-clock option without `matcher.wall_clock_limits = true`.
+/// An unknown algorithm or option, or a wall-clock option or preset without
+/// `matcher.wall_clock_limits = true`.
 pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> {
     let mut items = scenario.option_items();
     if !scenario.matcher.wall_clock_limits {
@@ -71,8 +73,19 @@ pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> 
                 "a wall-clock limit makes a run irreproducible: set matcher.wall_clock_limits = true to use it",
             ));
         }
-        if scenario.matcher.algo == "alonso-mora" && !scenario.matcher.options.contains_key("preset") {
-            items.insert(0, "preset=deterministic".into());
+        if scenario.matcher.algo == "alonso-mora" {
+            match scenario.matcher.options.get("preset") {
+                None => items.insert(0, "preset=deterministic".into()),
+                // The published preset brings wall-clock budgets of its own.
+                Some(p) if p.as_str() == Some("published") => {
+                    return Err(Error::invalid(
+                        "matcher.options.preset",
+                        "'published' has wall-clock budgets, which make a run irreproducible: use \
+                         'deterministic' or 'exact', or set matcher.wall_clock_limits = true",
+                    ))
+                }
+                Some(_) => {}
+            }
         }
     }
     let settings = Settings::parse(&items).map_err(|e| Error::invalid("matcher.options", e.to_string()))?;

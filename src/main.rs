@@ -442,7 +442,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     if let Some(seed) = a.seed {
         scenario.seed = seed;
     }
-    scenario.apply_overrides(&a.set)?;
+    scenario.apply_overrides(&a.set).map_err(|e| e.in_file(&a.scenario))?;
     scenario.validate().map_err(|e| e.in_file(&a.scenario))?;
     let matcher = scenario_matcher(&scenario).map_err(|e| e.in_file(&a.scenario))?;
     let network = NetSpec::parse(&scenario.network)
@@ -459,10 +459,9 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             &mut self,
             k: usize,
             inst: &ridematch::model::Instance,
-            times: Option<&[i64]>,
             sol: &ridematch::model::Solution,
         ) -> Result<(), ridematch::Error> {
-            self.dump.as_mut().map_or(Ok(()), |d| d.batch(k, inst, times, sol))
+            self.dump.as_mut().map_or(Ok(()), |d| d.batch(k, inst, sol))
         }
         fn progress(&mut self, now_s: i64, last_reveal_s: i64) {
             if let Some(bar) = &self.bar {
@@ -483,7 +482,11 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         bar
     });
     let mut watch = Watch { dump: a.dump_batches.as_ref().map(|_| BatchDump::default()), bar, start: None };
-    let events = simulate(&scenario, &network, matcher.as_ref(), &mut watch)?;
+    // Bad input found while the run starts (explicit nodes out of range, no OD demand) is the scenario's.
+    let events = simulate(&scenario, &network, matcher.as_ref(), &mut watch).map_err(|e| match e.kind() {
+        ridematch::ErrorKind::BadInput => e.in_file(&a.scenario),
+        _ => e,
+    })?;
     if let Some(bar) = &watch.bar {
         bar.finish_and_clear();
     }

@@ -15,7 +15,7 @@ use std::sync::OnceLock;
 fn run(file: &str, algorithm: &str, seed: u64, fleet: usize) -> RunRecord {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("instances/paper").join(format!("{file}.toml"));
     let mut scenario = Scenario::load(&path).expect("the paper's scenario loads");
-    scenario.demand.trips = 300.0;
+    scenario.demand.trips = Some(300.0);
     scenario.fleet.size = fleet;
     scenario.matcher.algo = algorithm.into();
     scenario.seed = seed;

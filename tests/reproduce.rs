@@ -19,10 +19,21 @@ fn quick_reproduction_writes_a_complete_report_and_resumes() {
     };
     let first = run();
     assert!(first.contains("10 runs (10 now, 0 already finished)"), "{first}");
-    for f in ["README.md", "fig10.csv", "fig10.md", "table3.csv", "table3.md", "claims.csv", "paper_results.csv",
-        "results.csv", "sweep.json", "fig10a-service-rate.svg", "fig10a-service-rate.png",
-        "fig10h-computation-time.svg", "table3-s2-service-rate.svg"]
-    {
+    for f in [
+        "README.md",
+        "fig10.csv",
+        "fig10.md",
+        "table3.csv",
+        "table3.md",
+        "claims.csv",
+        "paper_results.csv",
+        "results.csv",
+        "sweep.json",
+        "fig10a-service-rate.svg",
+        "fig10a-service-rate.png",
+        "fig10h-computation-time.svg",
+        "table3-s2-service-rate.svg",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let claims = csv::Reader::from_path(out.join("claims.csv")).unwrap().into_records().count();

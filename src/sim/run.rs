@@ -36,18 +36,12 @@ use std::time::Instant;
 /// Watches a run: sees every batch with its checked solution, and the progress. The simulator itself
 /// does no I/O; an observer may (the command line dumps batches and draws a progress bar).
 pub trait Observer {
-    /// Called after every matcher call with the update's index, batch, the link times in force (`None`
-    /// with `traffic = "off"`: free flow) and the checked solution.
+    /// Called after every matcher call with the update's index, batch (its file carries the link times
+    /// in force under traffic) and checked solution.
     ///
     /// # Errors
     /// Any error stops the run with it.
-    fn batch(
-        &mut self,
-        _update: usize,
-        _instance: &Instance,
-        _link_times: Option<&[Seconds]>,
-        _solution: &Solution,
-    ) -> Result<(), Error> {
+    fn batch(&mut self, _update: usize, _instance: &Instance, _solution: &Solution) -> Result<(), Error> {
         Ok(())
     }
 
@@ -63,10 +57,12 @@ impl Observer for Quiet {}
 
 /// The matcher a scenario names, configured by its options. Unless the scenario asks for wall-clock
 /// limits, Alonso-Mora runs with `preset=deterministic` (work limits only) and no wall-clock option is
-/// accepted, so that a run is reproducible.
+/// accepted (nor Alonso-Mora's `preset=published`, which has wall-clock budgets), so that a run is
+/// reproducible.
 ///
 /// # Errors
-/// An unknown algorithm or option, or a wall-clock option without `matcher.wall_clock_limits = true`.
+/// An unknown algorithm or option, or a wall-clock option or preset without
+/// `matcher.wall_clock_limits = true`.
 pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> {
     let mut items = scenario.option_items();
     if !scenario.matcher.wall_clock_limits {
@@ -78,8 +74,19 @@ pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> 
                 "a wall-clock limit makes a run irreproducible: set matcher.wall_clock_limits = true to use it",
             ));
         }
-        if scenario.matcher.algo == "alonso-mora" && !scenario.matcher.options.contains_key("preset") {
-            items.insert(0, "preset=deterministic".into());
+        if scenario.matcher.algo == "alonso-mora" {
+            match scenario.matcher.options.get("preset") {
+                None => items.insert(0, "preset=deterministic".into()),
+                // The published preset brings wall-clock budgets of its own.
+                Some(p) if p.as_str() == Some("published") => {
+                    return Err(Error::invalid(
+                        "matcher.options.preset",
+                        "'published' has wall-clock budgets, which make a run irreproducible: use \
+                         'deterministic' or 'exact', or set matcher.wall_clock_limits = true",
+                    ))
+                }
+                Some(_) => {}
+            }
         }
     }
     let settings = Settings::parse(&items).map_err(|e| Error::invalid("matcher.options", e.to_string()))?;
@@ -87,10 +94,12 @@ pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> 
         .map_err(|e| Error::invalid("matcher.algo", e.to_string()))
 }
 
-/// The demand a scenario describes on `network`, as OD slices.
+/// The demand a scenario describes on `network`, as OD slices (for a scenario that draws its trips,
+/// not one that lists them).
 ///
 /// # Errors
-/// `od = "network"` on a network without OD demand; no OD pair qualifies.
+/// `od = "network"` on a network without OD demand; no OD pair qualifies; `demand.trips` or
+/// `demand.shared_share` missing.
 pub fn demand_spec(scenario: &Scenario, network: &LoadedNetwork, free_flow: &TravelTimes) -> Result<DemandSpec, Error> {
     let d = &scenario.demand;
     let model =
@@ -110,8 +119,8 @@ pub fn demand_spec(scenario: &Scenario, network: &LoadedNetwork, free_flow: &Tra
         start,
         slice_s: scenario.slice_s(),
         slices: weights,
-        trips: d.trips,
-        shared_share: d.shared_share,
+        trips: d.trips.ok_or_else(|| Error::invalid("demand.trips", "missing"))?,
+        shared_share: d.shared_share.ok_or_else(|| Error::invalid("demand.shared_share", "missing"))?,
     };
     spec.validate()?;
     Ok(spec)
@@ -199,10 +208,25 @@ pub fn simulate(
     let started = Instant::now();
     let net = &network.network;
     let free_flow = Arc::new(network.oracle()?);
-    let spec = demand_spec(scenario, network, &free_flow)?;
-    let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-    demand_rng.set_stream(1);
-    let trips = draw_trips(&spec, &mut demand_rng)?;
+    scenario.check_network(net, &free_flow)?;
+    // The fleet is placed in proportion to these origin weights (`placement = "demand"`).
+    let (trips, origin_weights) = if scenario.demand.trip_list.is_empty() {
+        let spec = demand_spec(scenario, network, &free_flow)?;
+        let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+        demand_rng.set_stream(1);
+        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+        for &(o, _, w) in &spec.cells {
+            *by_origin.entry(o.index()).or_default() += w;
+        }
+        (draw_trips(&spec, &mut demand_rng)?, by_origin)
+    } else {
+        let trips = scenario.explicit_trips()?;
+        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+        for t in trips.iter().filter(|t| t.shared) {
+            *by_origin.entry(t.origin.index()).or_default() += 1.0;
+        }
+        (trips, by_origin)
+    };
     let background = scenario.traffic.background && scenario.traffic.mode != TrafficMode::Off;
     let shared_trips = trips.iter().filter(|t| t.shared).count();
     let private_trips = if background { trips.len() - shared_trips } else { 0 };
@@ -233,7 +257,7 @@ pub fn simulate(
         shared_trips,
         private_trips,
     });
-    sim.place_fleet(&spec)?;
+    sim.place_fleet(origin_weights)?;
     for i in 0..sim.trips.len() {
         let t = sim.trips[i];
         if t.shared {
@@ -275,23 +299,25 @@ impl Sim<'_> {
         self.timers.push(Reverse((at, self.seq, timer)));
     }
 
-    fn place_fleet(&mut self, spec: &DemandSpec) -> Result<(), Error> {
+    /// Places the fleet: at `fleet.nodes` when given, else drawn (seeded) in proportion to
+    /// `origin_weights` (`placement = "demand"`; uniform over the through nodes when no trip is shared)
+    /// or uniformly over the through nodes.
+    fn place_fleet(&mut self, origin_weights: BTreeMap<usize, f64>) -> Result<(), Error> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.scenario.seed);
         rng.set_stream(2);
+        let uniform = || self.net.nodes().filter(|(_, n)| n.through).map(|(i, _)| (i.index(), 1.0)).unzip();
         let (nodes, weights): (Vec<usize>, Vec<f64>) = match self.scenario.fleet.placement {
-            Placement::Demand => {
-                let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
-                for &(o, _, w) in &spec.cells {
-                    *by_origin.entry(o.index()).or_default() += w;
-                }
-                by_origin.into_iter().unzip()
-            }
-            Placement::Uniform => self.net.nodes().filter(|(_, n)| n.through).map(|(i, _)| (i.index(), 1.0)).unzip(),
+            Placement::Demand if !origin_weights.is_empty() => origin_weights.into_iter().unzip(),
+            Placement::Demand | Placement::Uniform => uniform(),
         };
-        let pick = WeightedIndex::new(&weights)
-            .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?;
-        for v in 0..self.scenario.fleet.size {
-            let node = nodes[pick.sample(&mut rng)];
+        let starts: Vec<usize> = if self.scenario.fleet.nodes.is_empty() {
+            let pick = WeightedIndex::new(&weights)
+                .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?;
+            (0..self.scenario.fleet.size).map(|_| nodes[pick.sample(&mut rng)]).collect()
+        } else {
+            self.scenario.fleet.nodes.iter().map(|&n| n as usize).collect()
+        };
+        for (v, node) in starts.into_iter().enumerate() {
             let agent = self.traffic.add_agent(node);
             self.who.push(Who::Vehicle(v as u32));
             self.fleet.push(FleetVehicle::new(agent, self.scenario.fleet.capacity, node));
@@ -337,6 +363,7 @@ impl Sim<'_> {
                 trip,
                 metres: self.net.link(tr.link).length_m as f64,
                 forced: tr.forced,
+                partial: false,
             });
         }
     }
@@ -362,6 +389,7 @@ impl Sim<'_> {
                     trip,
                     metres: self.net.link(link).length_m as f64 * share,
                     forced: false,
+                    partial: true,
                 });
             }
         }
@@ -611,6 +639,8 @@ impl Sim<'_> {
             &requests,
             &vehicles,
             Arc::clone(&self.oracle),
+            // The estimates the oracle was built from, so that a dumped batch re-checks with them.
+            (self.traffic.mode() != TrafficMode::Off).then_some(link_times),
         )
         .map_err(|e| Error::internal(format!("simulation update at {t_k} s"), e.to_string()))?;
         for l in &live.lateness {
@@ -639,8 +669,7 @@ impl Sim<'_> {
             }
             Err(e) => return Err(e.within(format!("simulation update at {t_k} s"))),
         };
-        let times = (self.traffic.mode() != TrafficMode::Off).then_some(link_times);
-        observer.batch(k, &live.instance, times, &solution)?;
+        observer.batch(k, &live.instance, &solution)?;
         // The plans, back in the simulator's keys.
         let mut plans: Vec<Vec<(u32, StopKind)>> = vec![Vec::new(); self.fleet.len()];
         for sv in &solution.vehicles {

@@ -160,7 +160,7 @@ pub fn scenario(cfg: &PaperConfig, file: &str) -> Result<Scenario, Error> {
         scale *= QUICK_SCALE;
     }
     if cfg.quick || cfg.network.is_some() {
-        s.demand.trips = (s.demand.trips * scale).round();
+        s.demand.trips = s.demand.trips.map(|t| (t * scale).round());
         s.fleet.size = ((s.fleet.size as f64 * scale).round() as usize).max(1);
     }
     s.validate().map_err(|e| e.in_file(file))?;

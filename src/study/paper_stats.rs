@@ -391,8 +391,11 @@ pub fn aggregate(records: &[RunRecord]) -> Vec<Group> {
                 capacity: sc.fleet.capacity,
                 flexibility_min: sc.flexibility_min,
                 update_interval_s: sc.update_interval_s,
-                trips: sc.demand.trips,
-                shared_share: sc.demand.shared_share,
+                trips: sc.demand.trips.unwrap_or(sc.demand.trip_list.len() as f64),
+                shared_share: sc.demand.shared_share.unwrap_or_else(|| {
+                    sc.demand.trip_list.iter().filter(|t| t.shared).count() as f64
+                        / sc.demand.trip_list.len().max(1) as f64
+                }),
                 options: sc.matcher.options.iter().map(|(k, v)| format!("{k}={}", option_text(v))).collect(),
             };
             let stats = Indicator::ALL

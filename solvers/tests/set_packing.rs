@@ -8,24 +8,40 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ridematch_solvers::lp::{IlpStatus, LpStatus};
 use ridematch_solvers::set_packing::{
-    backend_ilp, backend_phase, backend_second_phase, kept_columns, lagrangian_bound, lagrangian_value, lp_relaxation,
-    pack, parts, safe_penalty, solve, value, Bound, Column, Fixing, Limits, Objective, Part, SetPacking, Weights,
+    backend_ilp, backend_phase, backend_second_phase, branch_and_bound, kept_columns, lagrangian_bound,
+    lagrangian_value, lp_relaxation, pack, parts, safe_penalty, solve, value, Bound, Column, Fixing, Limits, Objective,
+    Part, SetPacking, Weights,
 };
 
 /// A random problem: up to 3 groups, 5 items and 10 columns, costs in `lo..hi`; some must items, each
 /// covered by a column of its own (so that a selection covering them exists).
 fn problem(rng: &mut ChaCha8Rng, lo: i64, hi: i64) -> SetPacking {
-    let (ng, ni) = (rng.gen_range(1..=3), rng.gen_range(1..=5));
+    let shape = Shape { groups: 1..=3, items: 1..=5, columns: 1..=10, must: 0.3, item: 0.35 };
+    random_problem(rng, &shape, lo, hi)
+}
+
+/// The sizes of [`random_problem`]: ranges of groups, items and columns, the chance that a group has a
+/// must item of its own and that a column covers an item.
+struct Shape {
+    groups: std::ops::RangeInclusive<usize>,
+    items: std::ops::RangeInclusive<usize>,
+    columns: std::ops::RangeInclusive<usize>,
+    must: f64,
+    item: f64,
+}
+
+fn random_problem(rng: &mut ChaCha8Rng, shape: &Shape, lo: i64, hi: i64) -> SetPacking {
+    let (ng, ni) = (rng.gen_range(shape.groups.clone()), rng.gen_range(shape.items.clone()));
     let mut must = vec![false; ni];
     let mut columns = Vec::new();
     for g in 0..ng {
-        if rng.gen_bool(0.3) && !must[g % ni] {
+        if rng.gen_bool(shape.must) && !must[g % ni] {
             must[g % ni] = true;
             columns.push(Column { group: g, items: vec![g % ni], cost: rng.gen_range(lo..hi) });
         }
     }
-    for _ in 0..rng.gen_range(1..=10 - columns.len()) {
-        let mut items: Vec<usize> = (0..ni).filter(|_| rng.gen_bool(0.35)).collect();
+    for _ in 0..rng.gen_range(*shape.columns.start()..=shape.columns.end() - columns.len()) {
+        let mut items: Vec<usize> = (0..ni).filter(|_| rng.gen_bool(shape.item)).collect();
         if items.is_empty() {
             items.push(rng.gen_range(0..ni));
         }
@@ -245,4 +261,74 @@ fn backend_phases_share_one_first_phase() {
             assert_eq!(value(q, &part, &both.chosen.unwrap(), 0), cost, "{q:?}");
         }
     }
+}
+
+/// A bigger random problem for branch and bound: up to 5 groups, 9 items and 30 columns (costs
+/// `-10..40`), every must item with a column of its own.
+fn bigger_problem(rng: &mut ChaCha8Rng) -> SetPacking {
+    let shape = Shape { groups: 2..=5, items: 3..=9, columns: 8..=30, must: 0.4, item: 0.3 };
+    random_problem(rng, &shape, -10, 40)
+}
+
+/// The least penalised value over every selection, group by group (one column or none each).
+fn brute_by_groups(p: &SetPacking, pen: i64) -> i64 {
+    fn go(p: &SetPacking, pen: i64, g: usize, used: &mut Vec<bool>, cost: i64) -> Option<i64> {
+        if g == p.groups {
+            let must_ok = (0..p.items()).all(|i| !p.must[i] || used[i]);
+            let uncovered = used.iter().filter(|u| !**u).count() as i64;
+            return must_ok.then_some(cost + pen * uncovered);
+        }
+        let mut best = go(p, pen, g + 1, used, cost);
+        for c in p.columns.iter().filter(|c| c.group == g) {
+            if c.items.iter().any(|&i| used[i]) {
+                continue;
+            }
+            c.items.iter().for_each(|&i| used[i] = true);
+            best = best.into_iter().chain(go(p, pen, g + 1, used, cost + c.cost)).min();
+            c.items.iter().for_each(|&i| used[i] = false);
+        }
+        best
+    }
+    go(p, pen, 0, &mut vec![false; p.items()], 0).expect("the start is a selection")
+}
+
+/// Branch and bound over bigger problems, with the Lagrangian multipliers of column generation and
+/// random ones: unlimited, it finds the brute-force optimum; at node limits 1, 7 and 60 it expands
+/// exactly the nodes, and returns exactly the values, of the first implementation, which scanned every
+/// column at every node (the totals pinned below were measured with it, at commit 2eed8f9). Under
+/// `debug_assertions` every node also checks its live lists against such a scan.
+#[test]
+fn branch_and_bound_is_the_scanning_search() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2027);
+    let (mut nodes, mut values, mut complete, mut searched) = (0u64, 0i64, 0usize, 0usize);
+    for _ in 0..400 {
+        let p = bigger_problem(&mut rng);
+        let s = start(&p);
+        let part = whole(&p);
+        if !ridematch_solvers::set_packing::is_selection(&p, &part.items, &s) {
+            continue;
+        }
+        let pen = rng.gen_range(1..60);
+        let upper = value(&p, &part, &s, pen);
+        let Some(lp) = lagrangian_bound(&p, &part, pen, &s, None) else { continue };
+        let random: Vec<f64> = (0..p.items()).map(|_| f64::from(rng.gen_range(-20i32..60))).collect();
+        for pi in [lp.pi.clone(), random] {
+            let bound = Bound::from_multipliers(&p, &part, pen, pi);
+            let full = branch_and_bound(&p, &part, pen, &bound, &s, upper, 1_000_000, None);
+            assert!(full.complete);
+            assert_eq!(full.value, brute_by_groups(&p, pen));
+            assert_eq!(value(&p, &part, &full.chosen, pen), full.value);
+            for limit in [1, 7, 60] {
+                let cut = branch_and_bound(&p, &part, pen, &bound, &s, upper, limit, None);
+                assert!(cut.value >= full.value && cut.value <= upper);
+                nodes += cut.nodes;
+                values += cut.value;
+                complete += usize::from(cut.complete);
+            }
+            nodes += full.nodes;
+            searched += 1;
+        }
+    }
+    assert!(searched > 600, "only {searched} searches");
+    assert_eq!((nodes, values, complete), (55_654, 140_904, 752), "the search differs from the scanning one");
 }

@@ -23,8 +23,9 @@ pub const DETERMINISTIC_MAX_TRIPS: usize = 2000;
 /// The backend column cap of `preset=deterministic` (at 1000 the ILP over the LP's columns took
 /// microlp 48 s on a 30 × 90 batch; at 300 the batch's ILP takes about 2 s at 5000 nodes).
 pub const DETERMINISTIC_MAX_COLUMNS: usize = 300;
-/// The branch-and-bound node limit of `preset=deterministic` (on 30 × 90 and 40 × 120 batches 8–17 s
-/// per batch, and more served than at 5000 nodes: 85 against 81, 108 against 101).
+/// The branch-and-bound node limit of `preset=deterministic` (on 30 × 90 and 40 × 120 batches 1–4 s
+/// per batch, 8–17 s when every node scanned every trip, and more served than at 5000 nodes: 85 against
+/// 81, 108 against 101).
 pub const DETERMINISTIC_NODE_LIMIT: u64 = 50_000;
 
 /// Alonso-Mora's settings (`ridematch solve --algo alonso-mora --set key=value`).

@@ -745,11 +745,23 @@ impl Sim<'_> {
     }
 }
 
-/// Whether a limit cut the matcher's call, from its details (`cut`, `budget_cuts`, `wall_clock_cut`).
+/// Whether a limit cut the matcher's call, from its details at any depth: a non-null `cut` (exact), a
+/// non-empty `cuts` or `budget_cuts` list (Alonso-Mora's ILP and RTV), or `wall_clock_cut: true`.
 fn limit_cut(sol: &Solution) -> bool {
-    let d = &sol.details;
-    let set = |k: &str| {
-        d.get(k).is_some_and(|v| !(v.is_null() || v == &serde_json::json!([]) || v == &serde_json::json!(false)))
-    };
-    set("cut") || set("budget_cuts") || set("wall_clock_cut") || set("ilp_cuts")
+    fn cut(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Object(m) => m.iter().any(|(k, v)| {
+                let flagged = match k.as_str() {
+                    "cut" => !v.is_null(),
+                    "cuts" | "budget_cuts" => v.as_array().is_some_and(|a| !a.is_empty()),
+                    "wall_clock_cut" => v.as_bool() == Some(true),
+                    _ => false,
+                };
+                flagged || cut(v)
+            }),
+            serde_json::Value::Array(a) => a.iter().any(cut),
+            _ => false,
+        }
+    }
+    sol.details.values().any(cut)
 }

@@ -1,0 +1,42 @@
+//! Limits in simulation are statuses: an update whose matcher call a work limit cut is counted
+//! (`updates_cut`, `status = cut` in updates.csv) and the run goes on with the matcher's fallback.
+
+use ridematch::network::NetSpec;
+use ridematch::sim::{scenario_matcher, simulate, tables, Quiet, Scenario};
+use std::path::Path;
+
+const SMALL: &str = r#"
+version = 1
+name = "limits"
+[demand]
+trips = 160
+shared_share = 0.4
+start = "07:45"
+end = "07:55"
+[fleet]
+size = 6
+capacity = 4
+[matcher]
+algo = "ALGO"
+options = { OPTIONS }
+"#;
+
+fn run(algo: &str, options: &str) -> ridematch::sim::Summary {
+    let text = SMALL.replace("ALGO", algo).replace("OPTIONS", options);
+    let scenario = Scenario::parse(Path::new("limits.toml"), &text).unwrap();
+    let network = NetSpec::parse(&scenario.network).unwrap().load().unwrap();
+    let matcher = scenario_matcher(&scenario).unwrap();
+    let events = simulate(&scenario, &network, matcher.as_ref(), &mut Quiet).unwrap();
+    tables(&events).unwrap().summary
+}
+
+#[test]
+fn cut_updates_are_counted_and_the_run_finishes() {
+    for (algo, tight, loose) in [("exact", "max_columns = 1", ""), ("alonso-mora", "max_trips_per_vehicle = 1", "")] {
+        let cut = run(algo, tight);
+        assert!(cut.updates_cut > 0, "{algo} {tight}: {} cut updates", cut.updates_cut);
+        assert_eq!(cut.requests_served + cut.requests_expired + cut.requests_unfinished, cut.requests_total);
+        let free = run(algo, loose);
+        assert_eq!(free.updates_cut, 0, "{algo} without a tight limit");
+    }
+}

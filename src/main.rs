@@ -161,8 +161,8 @@ struct SimulateArgs {
     /// Output folder (default: print summary.json).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Also write the event log events.jsonl.
-    #[arg(long)]
+    /// Also write the event log events.jsonl (into --out).
+    #[arg(long, requires = "out")]
     events: bool,
     /// Write every update's batch and checked solution into this folder.
     #[arg(long, value_name = "DIR")]

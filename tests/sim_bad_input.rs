@@ -180,3 +180,13 @@ fn wall_clock_limits_are_refused_unless_asked_for() {
     );
     refused(VALID, &["--algo", "exact", "--set", "time_limit_s=5"], &["matcher.options.time_limit_s"]);
 }
+
+#[test]
+fn events_without_an_output_folder_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.toml");
+    std::fs::write(&file, VALID).unwrap();
+    let out = ridematch(&["simulate", "--scenario", s(&file), "--events"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--out"));
+}

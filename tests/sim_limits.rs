@@ -40,3 +40,34 @@ fn cut_updates_are_counted_and_the_run_finishes() {
         assert_eq!(free.updates_cut, 0, "{algo} without a tight limit");
     }
 }
+
+/// A matcher that refuses every batch, as Alonso-Mora does when a vehicle's drop-off-only route misses a
+/// widened window on a network without the triangle inequality.
+struct Refuses;
+
+impl ridematch::matching::Matcher for Refuses {
+    fn name(&self) -> &'static str {
+        "refuses"
+    }
+
+    fn run(
+        &self,
+        _inst: &ridematch::model::Instance,
+        _budget: &ridematch::matching::Budget,
+    ) -> Result<ridematch::matching::MatchOutcome, ridematch::Error> {
+        Err(ridematch::Error::invalid("vehicles[0]", "refused"))
+    }
+}
+
+#[test]
+fn a_matcher_that_cannot_run_is_a_counted_status_and_the_run_finishes() {
+    let text = SMALL.replace("ALGO", "status-quo").replace("OPTIONS", "");
+    let scenario = Scenario::parse(Path::new("limits.toml"), &text).unwrap();
+    let network = NetSpec::parse(&scenario.network).unwrap().load().unwrap();
+    let events = simulate(&scenario, &network, &Refuses, &mut Quiet).unwrap();
+    let s = tables(&events).unwrap().summary;
+    let failures = events.iter().filter(|e| matches!(e, ridematch::sim::Event::MatcherFailure { .. })).count();
+    assert!(s.updates_solver_failure > 0 && s.updates_solver_failure == failures, "{s:?}");
+    assert_eq!(s.requests_served, 0);
+    assert_eq!(s.requests_expired, s.requests_total);
+}

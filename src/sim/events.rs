@@ -45,7 +45,8 @@ pub enum UpdateStatus {
     Ok,
     /// The matcher ran but a limit cut it (its own status says which).
     Cut,
-    /// The matcher could not run (a solver failure): every vehicle kept its plan.
+    /// The matcher could not run (a solver failure, or it refused the batch): every vehicle kept its
+    /// plan.
     SolverFailure,
 }
 
@@ -192,6 +193,13 @@ pub enum Event {
         /// The vehicle still stood on the link when the run ended (`t_ms` is the end, not an exit).
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         partial: bool,
+    },
+    /// The matcher could not run on this update's batch (the update's status is `solver_failure`).
+    MatcherFailure {
+        /// The update time.
+        t: Seconds,
+        /// What it said.
+        message: String,
     },
     /// An update: the batch and the matcher's call.
     Update {

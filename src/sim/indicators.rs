@@ -230,7 +230,11 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
     let (mut first_update, mut widenings) = (None, 0);
     for ev in events {
         match ev {
-            Event::Start { .. } | Event::End { .. } | Event::Place { .. } | Event::Rebalance { .. } => {}
+            Event::Start { .. }
+            | Event::End { .. }
+            | Event::Place { .. }
+            | Event::Rebalance { .. }
+            | Event::MatcherFailure { .. } => {}
             &Event::Reveal { t, request, origin, destination, pax, direct_s, latest_departure, latest_arrival } => {
                 let row = RequestRow {
                     request,

@@ -655,7 +655,11 @@ impl Sim<'_> {
                 let status = if limit_cut(&sol) { UpdateStatus::Cut } else { UpdateStatus::Ok };
                 (sol, moves, status)
             }
-            Err(e) if e.kind() == crate::error::ErrorKind::Solver => {
+            // A matcher that cannot run on a valid batch (a solver failure, or a batch it refuses, e.g.
+            // Alonso-Mora's drop-off-only routes on a network without the triangle inequality) leaves
+            // every plan as it was; the update is counted. Internal errors (infeasible plans) stop the run.
+            Err(e) if matches!(e.kind(), crate::error::ErrorKind::Solver | crate::error::ErrorKind::BadInput) => {
+                self.events.push(Event::MatcherFailure { t: t_k, message: crate::error::clip_middle(&e.to_string()) });
                 let plans: Vec<_> = live.instance.vehicles().iter().map(|v| v.plan.clone()).collect();
                 let sol = crate::check::solution_from_plans(
                     &live.instance,

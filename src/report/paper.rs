@@ -805,13 +805,27 @@ fn setting_section(records: &[RunRecord]) -> String {
             .to_lowercase()
     });
     let od = distinct(records, |x| format!("{:?}", x.spec.scenario.demand.od).to_lowercase());
+    let on_downtown = records.iter().all(|x| x.spec.scenario.network == "downtown");
+    let network_note = if on_downtown {
+        "The embedded `downtown` is a synthetic grid stand-in of the paper's extent (3.14 × 3.31 km, 268 \
+         nodes, 839 links), not the Downtown Toronto network; trips on it are short (the private trips drive \
+         about 2.4 km on average), so travel times are shorter than the paper's."
+    } else {
+        "Not the paper's Downtown Toronto: every scenario keeps the paper's load per node (trips and fleet \
+         scaled by nodes / 268) on this network's own links and capacities, with its own OD matrix where it \
+         has one."
+    };
+    let traffic_note = if on_downtown {
+        "link queues, not the paper's micro-traffic simulator; the flow capacity factor 0.44 was calibrated \
+         to the paper's speed band (21.5–23.5 km/h), not its travel times."
+    } else {
+        "link queues, not the paper's micro-traffic simulator; the network's own capacities, not calibrated \
+         to the paper's speed band."
+    };
     format!(
         "## The setting against the paper's\n\n\
-         - **Network**: {networks}. The embedded `downtown` is a synthetic grid stand-in of the paper's extent \
-         (3.14 × 3.31 km, 268 nodes, 839 links), not the Downtown Toronto network; trips on it are short (the \
-         private trips drive about 2.4 km on average), so travel times are shorter than the paper's.\n\
-         - **Traffic**: {traffic}: link queues, not the paper's micro-traffic simulator; the flow capacity factor \
-         0.44 was calibrated to the paper's speed band (21.5–23.5 km/h), not its travel times.\n\
+         - **Network**: {networks}. {network_note}\n\
+         - **Traffic**: {traffic}: {traffic_note}\n\
          - **Demand**: OD model {od}; the paper's OD data are not public.\n\
          - **Repetitions**: several seeds per point with 95 % intervals; the paper reports one run per point.\n\n"
     )

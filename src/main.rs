@@ -109,7 +109,7 @@ enum Command {
     },
     /// Describe a network: nodes, links, zones, reachability, demand.
     Network {
-        /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
+        /// NET: downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE.
         #[arg(long, default_value = "downtown")]
         network: String,
     },
@@ -270,7 +270,7 @@ struct BatchArgs {
     /// Flexibility f in minutes (q_r = e_r + f, l_r = e_r + H_r + f).
     #[arg(long, allow_negative_numbers = true, default_value_t = 5.0)]
     flexibility_min: f64,
-    /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
+    /// NET: downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE.
     #[arg(long, default_value = "downtown")]
     network: String,
     /// Demand model.
@@ -295,7 +295,7 @@ struct TuArgs {
     /// Output folder (created if missing).
     #[arg(long, default_value = "reports/tu")]
     out: PathBuf,
-    /// NET: downtown, grid:ROWSxCOLS or tntp:DIR.
+    /// NET: downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE.
     #[arg(long, default_value = "downtown")]
     network: String,
 }

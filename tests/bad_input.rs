@@ -219,7 +219,7 @@ fn anchor_time_before_now_is_rejected() {
 fn bad_net_spec_in_an_instance_is_rejected() {
     rejects_instance("net_grid_0x3.json", &["network 'grid:0x3': rows and columns must be at least 1"]);
     rejects_instance("net_grid_ax3.json", &["network 'grid:ax3': rows 'a' is not a whole number"]);
-    rejects_instance("net_foo.json", &["network 'foo': expected downtown, grid:ROWSxCOLS or tntp:DIR"]);
+    rejects_instance("net_foo.json", &["network 'foo': expected downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE"]);
 }
 
 #[test]
@@ -230,7 +230,7 @@ fn bad_net_spec_on_the_command_line_is_rejected() {
         ("grid:ax3", "rows 'a' is not a whole number"),
         ("grid:3", "a grid is written grid:ROWSxCOLS"),
         ("grid:99999x99999", "at most 20000 nodes"),
-        ("foo", "expected downtown, grid:ROWSxCOLS or tntp:DIR"),
+        ("foo", "expected downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE"),
         ("tntp:", "tntp: needs a folder"),
     ] {
         let label = format!("network '{net}'");

@@ -2,12 +2,14 @@
 //!
 //! A network is named by a NET spec: `downtown` (the embedded default), `grid:ROWSxCOLS`, or
 //! `tntp:DIR[?time=UNIT&length=UNIT]` (a folder in TNTP format, see [`tntp`], with optional units that
-//! override the folder's README). A spec is taken exactly as written: leading or trailing white space is
+//! override the folder's README), or `osmnx:FILE` (an OSMnx node-link JSON file, see [`osmnx`]). A spec is taken exactly as written: leading or trailing white space is
 //! refused wherever a spec is read (instance files and `--network` alike).
 
 mod generators;
 mod graph;
 mod oracle;
+pub mod osmnx;
+pub mod requests_csv;
 pub mod tntp;
 
 pub use generators::{downtown, grid, DOWNTOWN_HEIGHT_M, DOWNTOWN_WIDTH_M, GRID_SPACING_M, GRID_SPEED_MPS};
@@ -45,10 +47,12 @@ pub enum NetSpec {
     Grid(usize, usize),
     /// A TNTP folder, with the units given in the spec (each overrides the README's).
     Tntp(PathBuf, tntp::UnitOverride),
+    /// An OSMnx node-link JSON file ([`osmnx::load`]).
+    Osmnx(PathBuf),
 }
 
 impl NetSpec {
-    /// Parses `downtown`, `grid:RxC` or `tntp:DIR[?time=UNIT&length=UNIT]` (time `s`, `min` or `h`;
+    /// Parses `downtown`, `grid:RxC`, `osmnx:FILE` or `tntp:DIR[?time=UNIT&length=UNIT]` (time `s`, `min` or `h`;
     /// length `m`, `km`, `ft` or `mi`).
     ///
     /// # Errors
@@ -92,13 +96,21 @@ impl NetSpec {
             };
             return Ok(NetSpec::Tntp(PathBuf::from(dir), units));
         }
-        Err(bad("expected downtown, grid:ROWSxCOLS or tntp:DIR".into()))
+        if let Some(file) = s.strip_prefix("osmnx:") {
+            if file.is_empty() {
+                return Err(bad(
+                    "osmnx: needs a file, e.g. osmnx:../shared/data/nyc-manhattan-hive/manhattan_network.json".into(),
+                ));
+            }
+            return Ok(NetSpec::Osmnx(PathBuf::from(file)));
+        }
+        Err(bad("expected downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE".into()))
     }
 
     /// Builds or reads the network, with its OD demand where the source has one.
     ///
     /// # Errors
-    /// TNTP files that are missing or malformed.
+    /// TNTP or OSMnx files that are missing or malformed.
     pub fn load(&self) -> Result<LoadedNetwork, Error> {
         Ok(match self {
             NetSpec::Downtown => LoadedNetwork { network: downtown(), od: None, net_file: None },
@@ -107,6 +119,7 @@ impl NetSpec {
                 let t = tntp::load_dir_with(dir, *units)?;
                 LoadedNetwork { network: t.network, od: t.trips, net_file: Some(t.files.net) }
             }
+            NetSpec::Osmnx(file) => LoadedNetwork { network: osmnx::load(file)?.network, od: None, net_file: None },
         })
     }
 }

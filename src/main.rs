@@ -434,7 +434,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     use ridematch::report::sim::{write_run, BatchDump};
     use ridematch::sim::{scenario_matcher, simulate, Observer, Scenario};
-    use std::io::IsTerminal;
     let mut scenario = Scenario::load(&a.scenario)?;
     if let Some(algo) = a.algo {
         scenario.matcher.algo = value_name(&algo);
@@ -451,7 +450,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
 
     struct Watch {
         dump: Option<BatchDump>,
-        bar: Option<indicatif::ProgressBar>,
+        bar: indicatif::ProgressBar,
         start: Option<i64>,
     }
     impl Observer for Watch {
@@ -464,32 +463,19 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             self.dump.as_mut().map_or(Ok(()), |d| d.batch(k, inst, sol))
         }
         fn progress(&mut self, now_s: i64, last_reveal_s: i64) {
-            if let Some(bar) = &self.bar {
-                let start = *self.start.get_or_insert(now_s);
-                bar.set_length((last_reveal_s - start).max(1) as u64);
-                bar.set_position((now_s - start).max(0) as u64);
-            }
+            let start = *self.start.get_or_insert(now_s);
+            self.bar.set_length((last_reveal_s - start).max(1) as u64);
+            self.bar.set_position((now_s - start).max(0) as u64);
         }
     }
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let bar = indicatif::ProgressBar::new(1);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {pos}/{len} simulated s (to the last request)",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    });
+    let bar = progress_bar(1, "{elapsed_precise} [{bar:40}] {pos}/{len} simulated s (to the last request)");
     let mut watch = Watch { dump: a.dump_batches.as_ref().map(|_| BatchDump::default()), bar, start: None };
     // Bad input found while the run starts (explicit nodes out of range, no OD demand) is the scenario's.
     let events = simulate(&scenario, &network, matcher.as_ref(), &mut watch).map_err(|e| match e.kind() {
         ridematch::ErrorKind::BadInput => e.in_file(&a.scenario),
         _ => e,
     })?;
-    if let Some(bar) = &watch.bar {
-        bar.finish_and_clear();
-    }
+    watch.bar.finish_and_clear();
     if let (Some(dir), Some(dump)) = (&a.dump_batches, &watch.dump) {
         dump.write(dir)?;
     }
@@ -505,13 +491,10 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
 fn reproduce_paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
     use ridematch::study::paper::{runs, PaperConfig};
     use ridematch::study::sweep::Shard;
-    use std::io::IsTerminal;
     if !(1..=100).contains(&a.seeds) {
         return Err(ridematch::Error::invalid("--seeds", format!("{} is outside 1..=100", a.seeds)).into());
     }
-    if !(1..=256).contains(&a.jobs) {
-        return Err(ridematch::Error::invalid("--jobs", format!("{} is outside 1..=256", a.jobs)).into());
-    }
+    check_jobs(a.jobs)?;
     let network = if a.network == "downtown" {
         None
     } else {
@@ -522,16 +505,7 @@ fn reproduce_paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
     };
     let cfg = PaperConfig { seeds: a.seeds, quick: a.quick, network };
     let (grid, runs) = runs(&cfg)?;
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(runs.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = progress_bar(runs.len() as u64, "{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})");
     let started = Instant::now();
     let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, Shard::ALL, a.jobs, &a.out, &|_| bar.inc(1))?;
     bar.finish_and_clear();
@@ -561,10 +535,7 @@ fn sweep(
     out: &std::path::Path,
 ) -> anyhow::Result<ExitCode> {
     use ridematch::study::sweep::{Grid, Shard};
-    use std::io::IsTerminal;
-    if !(1..=256).contains(&jobs) {
-        return Err(ridematch::Error::invalid("--jobs", format!("{jobs} is outside 1..=256")).into());
-    }
+    check_jobs(jobs)?;
     let shard = shard.map(Shard::parse).transpose()?.unwrap_or(Shard::ALL);
     let text =
         std::fs::read_to_string(grid_file).map_err(|source| ridematch::Error::Io { path: grid_file.into(), source })?;
@@ -572,11 +543,7 @@ fn sweep(
     let base = grid_file.parent().unwrap_or(std::path::Path::new("."));
     let runs = grid.expand(|f| ridematch::sim::Scenario::load(&base.join(f))).map_err(|e| e.in_file(grid_file))?;
     let mine = shard.select(&runs).len();
-    let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(mine as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = progress_bar(mine as u64, "{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})");
     let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, shard, jobs, out, &|_| bar.inc(1))?;
     bar.finish_and_clear();
     say(&format!(
@@ -594,7 +561,6 @@ fn sweep(
 
 fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
     use ridematch::study::gap::{default_families, run_with, GapConfig};
-    use std::io::IsTerminal;
     if a.instances == 0 {
         anyhow::bail!("--instances: must be at least 1");
     }
@@ -621,25 +587,13 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
         cfg.families = default_families().into_iter().filter(|f| keep.contains(&f.name.as_str())).collect();
     }
     // A progress bar on a terminal, nothing otherwise (the study itself only reports to a callback).
-    let bar = if std::io::stderr().is_terminal() {
-        let total = (cfg.families.len() * cfg.instances) as u64;
-        let bar = indicatif::ProgressBar::new(total);
-        if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} instances, {elapsed} {msg}") {
-            bar.set_style(style);
-        }
-        Some(bar)
-    } else {
-        None
-    };
+    let total = (cfg.families.len() * cfg.instances) as u64;
+    let bar = progress_bar(total, "{bar:40} {pos}/{len} instances, {elapsed} {msg}");
     let study = run_with(&cfg, &mut |p| {
-        if let Some(b) = &bar {
-            b.set_position(p.done as u64);
-            b.set_message(p.family.to_string());
-        }
+        bar.set_position(p.done as u64);
+        bar.set_message(p.family.to_string());
     });
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    bar.finish_and_clear();
     let study = study?;
     let (note, files) = write_dir(&a.out, |dir| ridematch::report::gap::write(dir, &study).map(|(_, note)| note))?;
     if let Some(n) = &note {
@@ -683,13 +637,7 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
     let (oracle, sampler) = network_and_demand(&a.network, Demand::Auto)?;
     let cfg = tu::TuConfig { count: a.count, seed: a.seed, network: a.network.clone(), ..tu::TuConfig::default() };
     // A progress bar on a terminal only; the study reports through the callback and does no I/O.
-    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        let style = indicatif::ProgressStyle::with_template("tu {bar:40} {pos}/{len} instances, {elapsed} (eta {eta})")
-            .expect("a valid template");
-        indicatif::ProgressBar::new(a.count as u64).with_style(style)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = progress_bar(a.count as u64, "tu {bar:40} {pos}/{len} instances, {elapsed} (eta {eta})");
     let summary = tu::tu_study(&cfg, &oracle, &sampler, &mut |done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
     let runtime_s = start.elapsed().as_secs_f64();
@@ -822,6 +770,29 @@ fn solver_error(file: &std::path::Path, e: ridematch_solvers::SolverError) -> ri
 
 /// Writes `text` and a line end to standard output. A closed pipe (`ridematch ... | head`) ends the
 /// output quietly instead of panicking; any other write error is reported.
+/// A progress bar of `len` steps drawn with `template` on a terminal (stderr); hidden otherwise, so that
+/// logs and pipes stay quiet.
+fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// `--jobs` is 1 to 256 parallel runs.
+fn check_jobs(jobs: usize) -> Result<(), ridematch::Error> {
+    if (1..=256).contains(&jobs) {
+        Ok(())
+    } else {
+        Err(ridematch::Error::invalid("--jobs", format!("{jobs} is outside 1..=256")))
+    }
+}
+
 fn say(text: &str) -> anyhow::Result<()> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();

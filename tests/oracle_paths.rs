@@ -3,29 +3,12 @@
 //! and lengths add up to the tables' `tt(a, b)` and `dist(a, b)`, under free flow and under random
 //! (congested) link times; no shorter path exists (checked against a plain Bellman–Ford).
 
+mod common;
+
+use common::with_zone;
 use proptest::prelude::*;
 use ridematch::model::{NodeId, Seconds};
-use ridematch::network::{downtown, grid, Link, LinkClass, Node, RoadNetwork, TravelTimes};
-
-/// `net` with a zone node joined to two opposite corners by 1-second connectors (as tests/common's
-/// zone oracle), so paths may start or end at the zone but never pass through it.
-fn with_zone(mut net: RoadNetwork) -> RoadNetwork {
-    let corners = [NodeId(0), NodeId(net.node_count() as u32 - 1)];
-    let z = net.add_node(Node { x: 0.0, y: 0.0, through: false });
-    let c = Link {
-        length_m: 1,
-        free_flow_s: 1,
-        capacity_vph: 1000.0,
-        bpr_b: 0.0,
-        bpr_power: 4.0,
-        class: LinkClass::Connector,
-    };
-    for n in corners {
-        net.add_link(z, n, c.clone());
-        net.add_link(n, z, c.clone());
-    }
-    net
-}
+use ridematch::network::{downtown, grid, RoadNetwork, TravelTimes};
 
 /// Shortest `(time, length)` from `a` to every node by Bellman–Ford, zones not passed through.
 fn bellman_ford(net: &RoadNetwork, times: &[Seconds], a: NodeId) -> Vec<Option<(i64, i64)>> {

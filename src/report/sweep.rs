@@ -5,6 +5,7 @@
 
 use crate::io::{write_atomic, write_dir};
 use crate::report::sim::{csv_bytes, pretty, write, write_run_into};
+use crate::sim::events::EndReason;
 use crate::sim::{scenario_matcher, simulate, Quiet, Summary};
 use crate::study::sweep::{RunRecord, RunSpec, Shard};
 use crate::Error;
@@ -51,7 +52,7 @@ struct ResultRow<'a> {
     algorithm: &'a str,
     label: &'a str,
     seed: u64,
-    end: &'static str,
+    end: EndReason,
     service_rate: f64,
     vkt_km_per_vehicle: f64,
     detour_min: f64,
@@ -80,10 +81,7 @@ fn result_rows(records: &[RunRecord]) -> Result<Vec<u8>, Error> {
                 algorithm: &r.spec.algorithm,
                 label: &r.spec.label,
                 seed: r.spec.seed,
-                end: match s.end {
-                    crate::sim::events::EndReason::Finished => "finished",
-                    crate::sim::events::EndReason::TimeCap => "time_cap",
-                },
+                end: s.end,
                 service_rate: s.service_rate,
                 vkt_km_per_vehicle: s.vkt_km_per_vehicle,
                 detour_min: s.detour_min,

@@ -36,10 +36,11 @@ pub enum EndReason {
 }
 
 /// What happened to a matcher call.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum UpdateStatus {
     /// No open request: the matcher was not called.
+    #[default]
     Idle,
     /// The matcher ran to the end.
     Ok,

@@ -1,7 +1,7 @@
 //! The paper's indicators (its Table 2), computed from the event log alone: a saved log gives back the
 //! same summary. Per-request and per-vehicle tables come from the same pass.
 
-use crate::sim::events::{EndReason, Event, WallTime};
+use crate::sim::events::{EndReason, Event, UpdateStatus, WallTime};
 use crate::sim::scenario::Scenario;
 use crate::sim::traffic::TrafficMode;
 use crate::units::Seconds;
@@ -165,7 +165,7 @@ pub struct UpdateRow {
     /// Solution time, seconds.
     pub solution_s: f64,
     /// `idle`, `ok`, `cut` or `solver_failure`.
-    pub status: String,
+    pub status: UpdateStatus,
 }
 
 /// Everything computed from a log.
@@ -317,10 +317,7 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
                     expired: *expired,
                     cost_s: *cost_s,
                     solution_s: *solution_s,
-                    status: serde_json::to_value(status)
-                        .ok()
-                        .and_then(|v| v.as_str().map(String::from))
-                        .unwrap_or_default(),
+                    status: *status,
                 });
             }
         }
@@ -375,8 +372,8 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
         private_arrived: private_times.len(),
         lateness,
         gridlock_moves,
-        updates_cut: update_rows.iter().filter(|u| u.status == "cut").count(),
-        updates_solver_failure: update_rows.iter().filter(|u| u.status == "solver_failure").count(),
+        updates_cut: update_rows.iter().filter(|u| u.status == UpdateStatus::Cut).count(),
+        updates_solver_failure: update_rows.iter().filter(|u| u.status == UpdateStatus::SolverFailure).count(),
         wall_time: wall,
         scenario: (**scenario).clone(),
     };

@@ -15,14 +15,14 @@
 
 use crate::batch::{build_live_batch, LiveRequest, LiveVehicle};
 use crate::generate::{DemandModel, Gravity, OdSampler};
-use crate::matching::{Budget, Matcher, Settings};
+use crate::matching::{Budget, Matcher, Settings, StatusQuo};
 use crate::model::{Instance, NodeId, Solution, StopKind};
 use crate::network::{LoadedNetwork, RoadNetwork, TravelTimes};
 use crate::sim::demand::{draw_trips, DemandSpec, Trip};
 use crate::sim::events::{EndReason, Event, UpdateStatus, WallTime};
 use crate::sim::fleet::{Activity, FleetVehicle};
 use crate::sim::scenario::{OdModel, Placement, Scenario};
-use crate::sim::traffic::{AgentId, Arrival, Millis, Position, Traffic, TrafficMode, MS};
+use crate::sim::traffic::{AgentId, Arrival, Millis, Position, Traffic, TrafficMode, Traversal, MS};
 use crate::units::Seconds;
 use crate::Error;
 use rand::distributions::{Distribution, WeightedIndex};
@@ -351,48 +351,43 @@ impl Sim<'_> {
 
     fn log_traversals(&mut self) {
         for tr in self.traffic.drain_traversals() {
-            let (vehicle, trip) = match self.who[tr.agent.0 as usize] {
-                Who::Vehicle(v) => (Some(v), None),
-                Who::Private(p) => (None, Some(p)),
-            };
-            self.events.push(Event::Link {
-                t_ms: tr.exited,
-                entered_ms: tr.entered,
-                link: tr.link as u32,
-                vehicle,
-                trip,
-                metres: self.net.link(tr.link).length_m as f64,
-                forced: tr.forced,
-                partial: false,
-            });
+            let metres = self.net.link(tr.link).length_m as f64;
+            self.log_link(tr, metres, false);
         }
     }
 
     /// Vehicles on a link when the run ends: the share of the link covered, by free-flow progress.
     fn log_partial_traversals(&mut self, end_ms: Millis) {
-        for (i, who) in self.who.clone().into_iter().enumerate() {
-            if let Position::OnLink { link, entered, earliest_exit } = self.traffic.position(AgentId(i as u32)) {
+        for i in 0..self.who.len() {
+            let agent = AgentId(i as u32);
+            if let Position::OnLink { link, entered, earliest_exit } = self.traffic.position(agent) {
                 let share = if earliest_exit > entered {
                     ((end_ms - entered) as f64 / (earliest_exit - entered) as f64).clamp(0.0, 1.0)
                 } else {
                     1.0
                 };
-                let (vehicle, trip) = match who {
-                    Who::Vehicle(v) => (Some(v), None),
-                    Who::Private(p) => (None, Some(p)),
-                };
-                self.events.push(Event::Link {
-                    t_ms: end_ms,
-                    entered_ms: entered,
-                    link: link as u32,
-                    vehicle,
-                    trip,
-                    metres: self.net.link(link).length_m as f64 * share,
-                    forced: false,
-                    partial: true,
-                });
+                let metres = self.net.link(link).length_m as f64 * share;
+                self.log_link(Traversal { agent, link, entered, exited: end_ms, forced: false }, metres, true);
             }
         }
+    }
+
+    /// A traversal as a `link` event: `metres` driven on it, `partial` when the run ended on it.
+    fn log_link(&mut self, tr: Traversal, metres: f64, partial: bool) {
+        let (vehicle, trip) = match self.who[tr.agent.0 as usize] {
+            Who::Vehicle(v) => (Some(v), None),
+            Who::Private(p) => (None, Some(p)),
+        };
+        self.events.push(Event::Link {
+            t_ms: tr.exited,
+            entered_ms: tr.entered,
+            link: tr.link as u32,
+            vehicle,
+            trip,
+            metres,
+            forced: tr.forced,
+            partial,
+        });
     }
 
     fn on_timer(&mut self, t: Millis, timer: Timer) -> Result<(), Error> {
@@ -572,7 +567,8 @@ impl Sim<'_> {
         self.replan_paths(t_k * MS)
     }
 
-    /// The routing agent's estimates and the oracle built from them (kept when nothing changed).
+    /// The routing agent's estimates, and the oracle rebuilt from them (under `traffic = "off"` the
+    /// free-flow oracle is kept: the estimates are the free-flow times).
     fn rebuild_oracle(&mut self) -> Result<Vec<Seconds>, Error> {
         let window = match self.scenario.traffic.estimate_window_s {
             0 => self.scenario.update_interval_s,
@@ -660,15 +656,8 @@ impl Sim<'_> {
             // every plan as it was; the update is counted. Internal errors (infeasible plans) stop the run.
             Err(e) if matches!(e.kind(), crate::error::ErrorKind::Solver | crate::error::ErrorKind::BadInput) => {
                 self.events.push(Event::MatcherFailure { t: t_k, message: crate::error::clip_middle(&e.to_string()) });
-                let plans: Vec<_> = live.instance.vehicles().iter().map(|v| v.plan.clone()).collect();
-                let sol = crate::check::solution_from_plans(
-                    &live.instance,
-                    "status-quo",
-                    &plans,
-                    crate::routing::Holding::Own,
-                    Default::default(),
-                )
-                .map_err(|_| Error::internal("simulation", "the status quo of a valid batch is infeasible"))?;
+                let sol = crate::matching::solve(&StatusQuo, &live.instance)
+                    .map_err(|e| e.within(format!("simulation update at {t_k} s: the status quo")))?;
                 (sol, Vec::new(), UpdateStatus::SolverFailure)
             }
             Err(e) => return Err(e.within(format!("simulation update at {t_k} s"))),

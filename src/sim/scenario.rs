@@ -299,29 +299,7 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::load`].
     pub fn parse(path: &Path, text: &str) -> Result<Self, Error> {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let scenario: Scenario = serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(|e| {
-            // The field's path (`fleet.capacity`) where serde knows it: a type error's message lacks it.
-            let field = Some(e.path().to_string()).filter(|f| f != "." && f != "?");
-            let e = e.into_inner();
-            let (line, col) = e
-                .span()
-                .map(|s| {
-                    let before = &text[..s.start.min(text.len())];
-                    (before.matches('\n').count() + 1, before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1)
-                })
-                .unwrap_or((0, 0));
-            Error::Document {
-                path: path.into(),
-                field: match (field, line) {
-                    (None, 0) => "(document)".into(),
-                    (None, _) => format!("line {line}, column {col}"),
-                    (Some(f), 0) => f,
-                    (Some(f), _) => format!("{f} (line {line}, column {col})"),
-                },
-                msg: crate::error::clip_middle(e.message()),
-            }
-        })?;
+        let scenario: Scenario = crate::sim::toml_file::parse_toml(path, text)?;
         scenario.validate().map_err(|e| e.in_file(path))?;
         Ok(scenario)
     }

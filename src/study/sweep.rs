@@ -194,19 +194,20 @@ impl Grid {
                             Some(toml::Value::String(l)) => l.clone(),
                             _ => String::new(),
                         };
+                        // The algorithm and options are checked once; the seed changes nothing they check.
+                        let mut configured = base.clone();
+                        configured.matcher.algo = algo.clone();
+                        for (k, v) in set.iter().filter(|(k, _)| k.as_str() != "label") {
+                            configured.matcher.options.insert(k.clone(), v.clone());
+                        }
+                        let field = format!(
+                            "group[{g}] ({file}, {algo}{})",
+                            if label.is_empty() { String::new() } else { format!(", {label}") }
+                        );
+                        configured.validate().map_err(|e| e.within(field.clone()))?;
+                        crate::sim::scenario_matcher(&configured).map_err(|e| e.within(field.clone()))?;
                         for &seed in &self.seeds {
-                            let mut scenario = base.clone();
-                            scenario.matcher.algo = algo.clone();
-                            scenario.seed = seed;
-                            for (k, v) in set.iter().filter(|(k, _)| k.as_str() != "label") {
-                                scenario.matcher.options.insert(k.clone(), v.clone());
-                            }
-                            let field = format!(
-                                "group[{g}] ({file}, {algo}{})",
-                                if label.is_empty() { String::new() } else { format!(", {label}") }
-                            );
-                            scenario.validate().map_err(|e| e.within(field.clone()))?;
-                            crate::sim::scenario_matcher(&scenario).map_err(|e| e.within(field.clone()))?;
+                            let scenario = Scenario { seed, ..configured.clone() };
                             let id = run_id(&name, algo, &label, seed);
                             if !ids.insert(id.clone()) {
                                 return Err(Error::invalid(field, format!("run '{id}' appears twice in the grid")));

@@ -21,25 +21,32 @@ pub fn grid_oracle() -> Arc<TravelTimes> {
 pub fn zone_oracle() -> Arc<TravelTimes> {
     static O: OnceLock<Arc<TravelTimes>> = OnceLock::new();
     O.get_or_init(|| {
-        let mut net: RoadNetwork = grid(4, 5);
-        let z = net.add_node(Node { x: 0.0, y: 0.0, through: false });
-        let c = Link {
-            length_m: 1,
-            free_flow_s: 1,
-            capacity_vph: 1000.0,
-            bpr_b: 0.0,
-            bpr_power: 4.0,
-            class: LinkClass::Connector,
-        };
-        for n in [NodeId(0), NodeId(19)] {
-            net.add_link(z, n, c.clone());
-            net.add_link(n, z, c.clone());
-        }
+        let net = with_zone(grid(4, 5));
         let o = TravelTimes::free_flow(&net).unwrap();
         assert!(!o.triangle_inequality());
         Arc::new(o)
     })
     .clone()
+}
+
+/// `net` with a zone node (the last node) joined both ways to its first and last nodes by 1-second,
+/// 1-metre connectors: paths may start or end at the zone but never pass through it.
+pub fn with_zone(mut net: RoadNetwork) -> RoadNetwork {
+    let corners = [NodeId(0), NodeId(net.node_count() as u32 - 1)];
+    let z = net.add_node(Node { x: 0.0, y: 0.0, through: false });
+    let c = Link {
+        length_m: 1,
+        free_flow_s: 1,
+        capacity_vph: 1000.0,
+        bpr_b: 0.0,
+        bpr_power: 4.0,
+        class: LinkClass::Connector,
+    };
+    for n in corners {
+        net.add_link(z, n, c.clone());
+        net.add_link(n, z, c.clone());
+    }
+    net
 }
 
 /// A random vehicle (id 0) with onboard and assigned passengers on a feasible plan, plus `new` pool

@@ -107,11 +107,27 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Reports over a sweep folder's finished runs.
+    #[command(subcommand)]
+    Report(Report),
     /// Describe a network: nodes, links, zones, reachability, demand.
     Network {
         /// NET: downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE.
         #[arg(long, default_value = "downtown")]
         network: String,
+    },
+}
+
+#[derive(Subcommand)]
+enum Report {
+    /// Fleet-size curves: per setting (scenarios named SETTING-fleetN), per algorithm, every indicator's
+    /// mean and 95 % CI over seeds against fleet size; tables, figures and README.md in --out.
+    Fleet {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// The report's folder (default: the sweep folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -390,6 +406,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate(a),
         Command::Reproduce(Reproduce::Paper(a)) => reproduce_paper(a),
         Command::Sweep { grid, shard, jobs, out } => sweep(&grid, shard.as_deref(), jobs, &out),
+        Command::Report(Report::Fleet { dir, out }) => report_fleet(&dir, out.as_deref()),
         Command::Merge { dirs, out } => {
             let records = ridematch::report::sweep::merge(&dirs, &out)?;
             say(&format!("merged {} runs from {} folders into {}", records.len(), dirs.len(), out.display()))?;
@@ -555,6 +572,33 @@ fn sweep(
         outcome.skipped,
         outcome.records.len(),
         out.display()
+    ))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report_fleet(dir: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
+    use ridematch::report::fleet::{check_out, read_sweep, write_fleet_report};
+    let started = Instant::now();
+    let records = read_sweep(dir)?;
+    let out = out.unwrap_or(dir);
+    check_out(out)?;
+    let (report, files) = write_dir(out, |staging| write_fleet_report(&records, staging))?;
+    if let Some(n) = &report.figure_note {
+        eprintln!("warning: figures not drawn: {n}");
+    }
+    let settings: Vec<String> = report
+        .settings
+        .iter()
+        .map(|s| format!("  {}: {} curves, fleets {:?}", s.name, s.curves.len(), s.fleets))
+        .collect();
+    say(&format!(
+        "{} runs in {} settings; {} files in {} ({:.1} s)\n{}",
+        records.len(),
+        report.settings.len(),
+        files.len(),
+        out.display(),
+        started.elapsed().as_secs_f64(),
+        settings.join("\n")
     ))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -122,6 +122,24 @@ pub fn write(chart: &LineChart, stem: &Path) -> Result<Vec<PathBuf>, Error> {
     Ok(vec![svg, png])
 }
 
+/// Writes every `(stem, chart)` into `dir` ([`write`]); on the first failure (no font, a drawing error)
+/// removes the figures already written and returns, instead of the files, why none were drawn.
+pub fn write_all(dir: &Path, charts: &[(String, LineChart)]) -> (Vec<PathBuf>, Option<String>) {
+    let mut files = Vec::new();
+    for (stem, chart) in charts {
+        match write(chart, &dir.join(stem)) {
+            Ok(f) => files.extend(f),
+            Err(e) => {
+                for f in files {
+                    let _ = std::fs::remove_file(f);
+                }
+                return (Vec::new(), Some(e.to_string()));
+            }
+        }
+    }
+    (files, None)
+}
+
 fn bounds(points: impl Iterator<Item = (f64, f64)>) -> Option<(f64, f64, f64, f64)> {
     points.fold(None, |b, (x, y)| {
         Some(match b {
@@ -280,13 +298,27 @@ where
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
 {
     let x_tick = |v: &f64| if (v - v.round()).abs() < 1e-9 { format!("{v:.0}") } else { format!("{v}") };
-    chart
-        .configure_mesh()
-        .x_desc(&c.x_label)
-        .y_desc(&c.y_label)
-        .x_label_formatter(&x_tick)
-        .draw()
-        .map_err(|e| e.to_string())
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(&c.x_label).y_desc(&c.y_label).x_label_formatter(&x_tick);
+    if c.log_y {
+        // Log ticks are powers of ten computed in floating point (9.999999999e-5): four significant digits.
+        mesh.y_label_formatter(&log_tick);
+    }
+    mesh.draw().map_err(|e| e.to_string())
+}
+
+/// A log axis' tick with four significant digits, trailing zeros dropped: `0.0001`, `10`.
+fn log_tick(v: &f64) -> String {
+    if *v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// The palette (Okabe & Ito's colour-blind-safe colours, then greys), by index, cycling.
@@ -388,4 +420,18 @@ where
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_tick;
+
+    #[test]
+    fn log_ticks_are_short() {
+        let t = |v: f64| log_tick(&v);
+        assert_eq!(
+            (t(9.999999999e-5), t(1e-6), t(0.001), t(10.0), t(1234.6)),
+            ("0.0001".to_string(), "0.000001".to_string(), "0.001".to_string(), "10".to_string(), "1235".to_string())
+        );
+    }
 }

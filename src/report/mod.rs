@@ -2,6 +2,7 @@
 //! output directory written atomically file by file. The only I/O of the studies lives here.
 
 pub mod figures;
+pub mod fleet;
 pub mod gap;
 pub mod paper;
 pub mod sim;

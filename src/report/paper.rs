@@ -8,7 +8,7 @@ use super::figures::{self, LineChart, Marker, PointSet, Style};
 use super::table::{cell, Table};
 use crate::io::write_atomic;
 use crate::study::paper_claims::{self, fmt_ci, Claim, Verdict};
-use crate::study::paper_stats::{self, paper_row, Group, Indicator, PaperPoint, PaperRow, RunIssue};
+use crate::study::paper_stats::{self, algo_rank, paper_row, Group, Indicator, PaperPoint, PaperRow, RunIssue};
 use crate::study::stats::MeanCi;
 use crate::study::sweep::RunRecord;
 use crate::Error;
@@ -165,13 +165,7 @@ pub fn write_paper_report(records: &[RunRecord], gap: Option<&GapReference>, out
     put("table3.md", table3.markdown.markdown().as_bytes())?;
     put("aggregates.csv", aggregates_table(&groups).csv().as_bytes())?;
     put("claims.csv", claims_table(&claims).csv().as_bytes())?;
-    let (figs, figure_note) = match charts(&groups, &paper).iter().try_fold(Vec::new(), |mut acc, (stem, c)| {
-        acc.extend(figures::write(c, &out.join(stem))?);
-        Ok::<_, Error>(acc)
-    }) {
-        Ok(f) => (f, None),
-        Err(e) => (Vec::new(), Some(e.to_string())),
-    };
+    let (figs, figure_note) = figures::write_all(out, &charts(&groups, &paper));
     let readme = readme(&Readme {
         records,
         groups: &groups,
@@ -193,16 +187,6 @@ pub fn write_paper_report(records: &[RunRecord], gap: Option<&GapReference>, out
 struct Rendered {
     csv: Table,
     markdown: Table,
-}
-
-/// The algorithms' order in tables and figures: the paper's two, Alonso-Mora, then the rest by name.
-fn algo_rank(a: &str) -> (usize, &str) {
-    match a {
-        "gmomatch" => (0, a),
-        "simonetto" => (1, a),
-        "alonso-mora" => (2, a),
-        _ => (3, a),
-    }
 }
 
 fn point_order(p: &PaperPoint) -> (u8, u32, u32) {

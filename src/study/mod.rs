@@ -3,6 +3,7 @@
 //! config and returns a serializable result; none writes files or prints: the CLI and
 //! [`crate::report`] write their results.
 
+pub mod fleet_curves;
 pub mod gap;
 pub mod paper;
 pub mod paper_claims;

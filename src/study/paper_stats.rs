@@ -5,6 +5,7 @@
 //! [`crate::report::paper`].
 
 use crate::sim::events::EndReason;
+use crate::sim::scenario::MatcherSection;
 use crate::sim::Summary;
 use crate::study::stats::MeanCi;
 use crate::study::sweep::RunRecord;
@@ -396,12 +397,9 @@ pub fn aggregate(records: &[RunRecord]) -> Vec<Group> {
                     sc.demand.trip_list.iter().filter(|t| t.shared).count() as f64
                         / sc.demand.trip_list.len().max(1) as f64
                 }),
-                options: sc.matcher.options.iter().map(|(k, v)| format!("{k}={}", option_text(v))).collect(),
+                options: option_list(&sc.matcher),
             };
-            let stats = Indicator::ALL
-                .iter()
-                .map(|ind| MeanCi::of(&runs.iter().filter_map(|r| ind.of(&r.summary)).collect::<Vec<_>>()))
-                .collect();
+            let stats = stats_over(&runs, &Indicator::ALL);
             Group {
                 scenario_name: scenario.to_string(),
                 algorithm: algorithm.to_string(),
@@ -420,6 +418,26 @@ fn option_text(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => s.clone(),
         other => other.to_string(),
+    }
+}
+
+/// A matcher's options as `key=value`, sorted by key.
+pub fn option_list(m: &MatcherSection) -> Vec<String> {
+    m.options.iter().map(|(k, v)| format!("{k}={}", option_text(v))).collect()
+}
+
+/// Per indicator of `inds` (in order) the mean and 95 % interval over `runs` (`None`: no run has it).
+pub fn stats_over(runs: &[&RunRecord], inds: &[Indicator]) -> Vec<Option<MeanCi>> {
+    inds.iter().map(|ind| MeanCi::of(&runs.iter().filter_map(|r| ind.of(&r.summary)).collect::<Vec<_>>())).collect()
+}
+
+/// The algorithms' order in tables and figures: the paper's two, Alonso-Mora, then the rest by name.
+pub fn algo_rank(a: &str) -> (usize, &str) {
+    match a {
+        "gmomatch" => (0, a),
+        "simonetto" => (1, a),
+        "alonso-mora" => (2, a),
+        _ => (3, a),
     }
 }
 

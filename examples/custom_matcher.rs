@@ -170,7 +170,7 @@ pub fn tiny_simulation() -> Result<ridematch::sim::Summary, Error> {
         capacity = 4
     "#;
     let scenario = ridematch::sim::Scenario::parse(std::path::Path::new("(example)"), text)?;
-    let network = ridematch::network::NetSpec::parse(&scenario.network)?.load()?;
+    let network = scenario.load_network()?;
     let events =
         ridematch::sim::simulate(&scenario, &network, &GreedyInsertion::default(), &mut ridematch::sim::Quiet)?;
     Ok(ridematch::sim::tables(&events)?.summary)

@@ -444,9 +444,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     scenario.apply_overrides(&a.set).map_err(|e| e.in_file(&a.scenario))?;
     scenario.validate().map_err(|e| e.in_file(&a.scenario))?;
     let matcher = scenario_matcher(&scenario).map_err(|e| e.in_file(&a.scenario))?;
-    let network = NetSpec::parse(&scenario.network)
-        .and_then(|n| n.load())
-        .map_err(|e| ridematch::Error::invalid("network", e.to_string()).in_file(&a.scenario))?;
+    let network = scenario.load_network().map_err(|e| e.in_file(&a.scenario))?;
 
     struct Watch {
         dump: Option<BatchDump>,

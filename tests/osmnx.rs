@@ -196,3 +196,38 @@ fn manhattan_imports_whole_and_its_requests_snap() {
 
 /// Measured on nyc_20k.csv with a 500 m margin: (kept, outside, same node, out of order).
 const MANHATTAN_REQUEST_COUNTS: (usize, usize, usize, usize) = (18_021, 1_779, 179, 0);
+
+#[test]
+fn ten_node_grid_imports_whole() {
+    let imp = osmnx::load(&fixture("grid10.json")).unwrap();
+    assert_eq!((imp.file_nodes, imp.file_links, imp.network.node_count(), imp.network.link_count()), (10, 26, 10, 26));
+    assert_eq!((imp.merged_parallel, imp.dropped_nodes, imp.dropped_links), (0, 0, 0));
+    assert_eq!(TravelTimes::free_flow(&imp.network).unwrap().unreachable_pairs(), 0);
+}
+
+#[test]
+fn nan_coordinates_and_empty_files_are_refused() {
+    // OSMnx (Python's json) writes NaN for a missing float; it is not a longitude.
+    let (msg, _dir) = load_edited(r#""x": -73.999, "id": 13"#, r#""x": NaN, "id": 13"#);
+    assert!(msg.contains("bad.json") && msg.contains("NaN"), "{msg}");
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.json");
+    std::fs::write(&empty, "").unwrap();
+    let msg = osmnx::load(&empty).unwrap_err().to_string();
+    assert!(msg.contains("empty.json") && msg.contains("empty"), "{msg}");
+    let imp = small();
+    let path = write_csv(&dir, "0,NaN,-74.0,40.7009,-73.9991,2014-12-21 00:10:00,1\n");
+    let msg = requests_csv::read(&path, &imp, DEFAULT_SNAP_MARGIN_M).unwrap_err().to_string();
+    assert!(msg.contains("req.csv:2: column o_lat: 'NaN' is not a latitude"), "{msg}");
+    let path = write_csv(&dir, "0,40.7,inf,40.7009,-73.9991,2014-12-21 00:10:00,1\n");
+    let msg = requests_csv::read(&path, &imp, DEFAULT_SNAP_MARGIN_M).unwrap_err().to_string();
+    assert!(msg.contains("column o_lon: 'inf' is not a longitude"), "{msg}");
+    let empty = dir.path().join("empty.csv");
+    std::fs::write(&empty, "").unwrap();
+    let msg = requests_csv::read(&empty, &imp, DEFAULT_SNAP_MARGIN_M).unwrap_err().to_string();
+    assert!(msg.contains("empty.csv") && msg.contains("no column request_id"), "{msg}");
+    // A header alone is a file without requests: nothing to keep, nothing refused.
+    let path = write_csv(&dir, "");
+    let r = requests_csv::read(&path, &imp, DEFAULT_SNAP_MARGIN_M).unwrap();
+    assert_eq!((r.rows, r.requests.len()), (0, 0));
+}

@@ -138,6 +138,7 @@ fn bad_grids_name_the_file_and_field() {
         (GRID.replace("tiny.toml", "missing.toml"), "missing.toml"),
         (GRID.replace("\"simonetto\"", "\"nope\""), "nope"),
         (GRID.replace("name = ", "nme = "), "nme"),
+        (format!("{GRID}seeds = [2, 2]\n"), "group[0].seeds: a seed is given twice"),
     ] {
         let g = dir.path().join("bad.toml");
         std::fs::write(&g, text).unwrap();
@@ -150,4 +151,23 @@ fn bad_grids_name_the_file_and_field() {
     }
     let o = bin().args(["sweep", "--grid", "x.toml", "--out", "y", "--shard", "3/3"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn a_group_may_run_its_own_seeds() {
+    let (dir, _) = setup();
+    let grid = dir.path().join("seeded.toml");
+    std::fs::write(
+        &grid,
+        format!("{GRID}[[group]]\nscenarios = [\"tiny.toml\"]\nalgorithms = [\"status-quo\"]\nseeds = [7]\n"),
+    )
+    .unwrap();
+    let out = dir.path().join("seeded-out");
+    sweep(&grid, &out, &[]);
+    let ids: Vec<String> = results(&out).into_iter().map(|r| r[0].clone()).collect();
+    assert_eq!(ids.len(), 7, "{ids:?}");
+    assert!(
+        ids.contains(&"tiny-status-quo-s7".to_string()) && !ids.iter().any(|i| i == "tiny-status-quo-s1"),
+        "{ids:?}"
+    );
 }

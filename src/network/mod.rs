@@ -113,13 +113,16 @@ impl NetSpec {
     /// TNTP or OSMnx files that are missing or malformed.
     pub fn load(&self) -> Result<LoadedNetwork, Error> {
         Ok(match self {
-            NetSpec::Downtown => LoadedNetwork { network: downtown(), od: None, net_file: None },
-            NetSpec::Grid(r, c) => LoadedNetwork { network: grid(*r, *c), od: None, net_file: None },
+            NetSpec::Downtown => LoadedNetwork::plain(downtown()),
+            NetSpec::Grid(r, c) => LoadedNetwork::plain(grid(*r, *c)),
             NetSpec::Tntp(dir, units) => {
                 let t = tntp::load_dir_with(dir, *units)?;
-                LoadedNetwork { network: t.network, od: t.trips, net_file: Some(t.files.net) }
+                LoadedNetwork { od: t.trips, net_file: Some(t.files.net), ..LoadedNetwork::plain(t.network) }
             }
-            NetSpec::Osmnx(file) => LoadedNetwork { network: osmnx::load(file)?.network, od: None, net_file: None },
+            NetSpec::Osmnx(file) => {
+                let import = osmnx::load(file)?;
+                LoadedNetwork { projection: Some(import.projection), ..LoadedNetwork::plain(import.network) }
+            }
         })
     }
 }
@@ -151,9 +154,36 @@ pub struct LoadedNetwork {
     pub od: Option<OdMatrix>,
     /// The TNTP net file the links came from, if any.
     pub net_file: Option<PathBuf>,
+    /// How longitude and latitude map onto the nodes' planar coordinates (OSMnx networks).
+    pub projection: Option<osmnx::Equirectangular>,
+    /// Requests read from a CSV onto this network ([`LoadedNetwork::read_requests`]), shared so that
+    /// runs on one network need not copy them.
+    pub requests: Option<std::sync::Arc<requests_csv::RequestImport>>,
 }
 
 impl LoadedNetwork {
+    /// `network` with no demand, files or projection.
+    pub fn plain(network: RoadNetwork) -> Self {
+        LoadedNetwork { network, od: None, net_file: None, projection: None, requests: None }
+    }
+
+    /// Reads a request CSV onto this network ([`requests_csv::read_onto`]) and keeps it in
+    /// [`LoadedNetwork::requests`].
+    ///
+    /// # Errors
+    /// A network without coordinates in longitude and latitude (not an OSMnx import), or an error of
+    /// [`requests_csv::read_onto`].
+    pub fn read_requests(&mut self, path: &std::path::Path, margin_m: f64) -> Result<(), Error> {
+        let projection = self.projection.as_ref().ok_or_else(|| {
+            Error::invalid(
+                path.display().to_string(),
+                format!("network '{}' has no longitude/latitude frame to snap requests to", self.network.name()),
+            )
+        })?;
+        self.requests = Some(std::sync::Arc::new(requests_csv::read_onto(path, &self.network, projection, margin_m)?));
+        Ok(())
+    }
+
     /// The free-flow oracle ([`TravelTimes::free_flow`]); a path too long for its tables is named by
     /// 1-based TNTP node numbers and the net file when the network came from one.
     ///

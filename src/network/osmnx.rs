@@ -103,8 +103,18 @@ pub fn round_time(travel_time_s: f64) -> i64 {
 
 fn parse(text: &str, path: &Path, name: String) -> Result<OsmnxImport, Error> {
     let err = |field: String, msg: String| Error::Document { path: path.into(), field, msg };
-    let doc: Value = serde_json::from_str(text)
-        .map_err(|e| err(format!("line {} column {}", e.line(), e.column()), e.to_string()))?;
+    if text.trim().is_empty() {
+        return Err(err("file".into(), "empty (expected an OSMnx node-link JSON document)".into()));
+    }
+    let doc: Value = serde_json::from_str(text).map_err(|e| {
+        let at = format!("line {} column {}", e.line(), e.column());
+        // Python's json writes NaN and Infinity, which JSON has not: name them.
+        let rest = text.lines().nth(e.line().saturating_sub(1)).and_then(|l| l.get(e.column().saturating_sub(1)..));
+        match rest.and_then(|r| ["NaN", "Infinity", "-Infinity"].into_iter().find(|w| r.starts_with(w))) {
+            Some(word) => err(at, format!("{word} is not a number (every coordinate, length and time must be given)")),
+            None => err(at, e.to_string()),
+        }
+    })?;
     if let Some(crs) = doc.pointer("/graph/crs") {
         let ok = crs.as_str().is_some_and(|c| c.eq_ignore_ascii_case("epsg:4326"));
         if !ok {

@@ -20,7 +20,8 @@
 //!
 //! Times are seconds after midnight of the earliest departure's day.
 
-use super::osmnx::OsmnxImport;
+use super::osmnx::{Equirectangular, OsmnxImport};
+use super::RoadNetwork;
 use crate::ids::NodeId;
 use crate::Error;
 use rstar::primitives::GeomWithData;
@@ -38,7 +39,12 @@ pub struct NodeLocator {
 impl NodeLocator {
     /// Indexes the nodes of `import.network`; `O(n log n)`.
     pub fn new(import: &OsmnxImport) -> Self {
-        let points = import.network.nodes().map(|(id, n)| GeomWithData::new([n.x, n.y], id.0)).collect();
+        Self::of(&import.network)
+    }
+
+    /// Indexes the nodes of `network` by their planar coordinates; `O(n log n)`.
+    pub fn of(network: &RoadNetwork) -> Self {
+        let points = network.nodes().map(|(id, n)| GeomWithData::new([n.x, n.y], id.0)).collect();
         NodeLocator { tree: RTree::bulk_load(points) }
     }
 
@@ -91,6 +97,19 @@ const COLUMNS: [&str; 7] = ["request_id", "o_lat", "o_lon", "d_lat", "d_lon", "d
 /// [`Error::Io`] if the file cannot be read; [`Error::Parse`] with the line and column for a malformed
 /// row or a header without one of the columns.
 pub fn read(path: &Path, import: &OsmnxImport, margin_m: f64) -> Result<RequestImport, Error> {
+    read_onto(path, &import.network, &import.projection, margin_m)
+}
+
+/// As [`read`], onto `network` whose planar coordinates come from `projection`.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_onto(
+    path: &Path,
+    network: &RoadNetwork,
+    projection: &Equirectangular,
+    margin_m: f64,
+) -> Result<RequestImport, Error> {
     let io = |source| Error::Io { path: path.into(), source };
     let perr = |line: u64, msg: String| Error::Parse { path: path.into(), line: line as usize, msg };
     let mut rd = csv::ReaderBuilder::new().from_path(path).map_err(|e| match e.into_kind() {
@@ -105,7 +124,7 @@ pub fn read(path: &Path, import: &OsmnxImport, margin_m: f64) -> Result<RequestI
             .position(|h| h == *name)
             .ok_or_else(|| perr(1, format!("no column {name} (the header needs {})", COLUMNS.join(","))))?;
     }
-    let locator = NodeLocator::new(import);
+    let locator = NodeLocator::of(network);
     let mut out = RequestImport::default();
     let mut seen = rustc_hash::FxHashSet::default();
     let mut kept: Vec<(CsvRequest, i64)> = Vec::new(); // request, absolute seconds since 1970
@@ -133,7 +152,7 @@ pub fn read(path: &Path, import: &OsmnxImport, margin_m: f64) -> Result<RequestI
             return Err(perr(line, format!("column request_id: {id} appears twice")));
         }
         let snap = |lon: f64, lat: f64| {
-            let (x, y) = import.projection.project(lon, lat);
+            let (x, y) = projection.project(lon, lat);
             locator.nearest(x, y).filter(|&(_, d)| d <= margin_m).map(|(n, _)| n)
         };
         let (Some(origin), Some(destination)) = (snap(olon, olat), snap(dlon, dlat)) else {

@@ -146,7 +146,7 @@ pub fn load_records(dir: &Path) -> Result<Vec<RunRecord>, Error> {
 
 /// Runs `spec` and writes its folder `runs/ID` under `out` as one set.
 fn run_one(spec: &RunSpec, out: &Path) -> Result<RunRecord, Error> {
-    let network = crate::network::NetSpec::parse(&spec.scenario.network)?.load()?;
+    let network = spec.scenario.load_network()?;
     let matcher = scenario_matcher(&spec.scenario)?;
     let events = simulate(&spec.scenario, &network, matcher.as_ref(), &mut Quiet)?;
     let dir = out.join(RUNS_DIR).join(&spec.id);

@@ -26,6 +26,8 @@ pub struct Trip {
     pub time: Seconds,
     /// Whether the trip rides share (otherwise it drives as background traffic).
     pub shared: bool,
+    /// Passengers (of a shared trip).
+    pub pax: u32,
 }
 
 /// What a demand stream is drawn from.
@@ -43,6 +45,8 @@ pub struct DemandSpec {
     pub trips: f64,
     /// Share of the trips that ride share, in `[0, 1]`.
     pub shared_share: f64,
+    /// Passengers of each shared trip.
+    pub pax: u32,
 }
 
 impl DemandSpec {
@@ -118,7 +122,14 @@ pub fn draw_trips(spec: &DemandSpec, rng: &mut impl Rng) -> Result<Vec<Trip>, Er
         .into_iter()
         .zip(shared)
         .enumerate()
-        .map(|(i, ((time, origin, destination), shared))| Trip { id: i as u32, origin, destination, time, shared })
+        .map(|(i, ((time, origin, destination), shared))| Trip {
+            id: i as u32,
+            origin,
+            destination,
+            time,
+            shared,
+            pax: spec.pax,
+        })
         .collect())
 }
 
@@ -130,6 +141,7 @@ mod tests {
 
     fn spec(trips: f64, slices: Vec<f64>) -> DemandSpec {
         DemandSpec {
+            pax: 1,
             cells: vec![(NodeId(0), NodeId(1), 1.0), (NodeId(1), NodeId(2), 9.0)],
             start: 27_900,
             slice_s: 300,

@@ -26,6 +26,26 @@ pub struct WallTime {
 }
 
 /// Why a run ended.
+/// What a run's request CSV held (`demand.requests_csv`): the file's rows and how many the import
+/// dropped or reordered ([`crate::network::requests_csv`]), kept, and in the loading window.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CsvDemand {
+    /// The file, as the scenario names it (resolved against the scenario's folder).
+    pub file: String,
+    /// Data rows in the file.
+    pub rows: usize,
+    /// Rows dropped: a point farther than `demand.snap_margin_m` from every node.
+    pub outside: usize,
+    /// Rows dropped: origin and destination on one node.
+    pub same_node: usize,
+    /// Kept rows that came earlier in time than the kept row before them (sorted).
+    pub out_of_order: usize,
+    /// Rows kept.
+    pub kept: usize,
+    /// Kept rows in the loading window: the run's shared requests.
+    pub in_window: usize,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {
@@ -75,6 +95,9 @@ pub enum Event {
         shared_trips: usize,
         /// Trips drawn: private background vehicles (0 when background traffic is off).
         private_trips: usize,
+        /// What the request CSV held, with `demand.requests_csv`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        requests_csv: Option<CsvDemand>,
     },
     /// A shared vehicle is placed.
     Place {

@@ -1,7 +1,7 @@
 //! The paper's indicators (its Table 2), computed from the event log alone: a saved log gives back the
 //! same summary. Per-request and per-vehicle tables come from the same pass.
 
-use crate::sim::events::{EndReason, Event, UpdateStatus, WallTime};
+use crate::sim::events::{CsvDemand, EndReason, Event, UpdateStatus, WallTime};
 use crate::sim::scenario::Scenario;
 use crate::sim::traffic::TrafficMode;
 use crate::units::Seconds;
@@ -97,6 +97,9 @@ pub struct Summary {
     pub updates_solver_failure: usize,
     /// The wall-clock split.
     pub wall_time: WallTime,
+    /// What the request CSV held (with `demand.requests_csv`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub requests_csv: Option<CsvDemand>,
     /// The scenario as run.
     pub scenario: Scenario,
 }
@@ -210,8 +213,18 @@ fn rounded_s(ms: i64) -> Seconds {
 /// request or vehicle).
 pub fn tables(events: &[Event]) -> Result<Tables, Error> {
     let bad = |msg: String| Error::invalid("event log", msg);
-    let Some(Event::Start { scenario, seed, version, backend, algorithm, fleet, traffic, private_trips, .. }) =
-        events.first()
+    let Some(Event::Start {
+        scenario,
+        seed,
+        version,
+        backend,
+        algorithm,
+        fleet,
+        traffic,
+        private_trips,
+        requests_csv,
+        ..
+    }) = events.first()
     else {
         return Err(bad("the first event is not 'start'".into()));
     };
@@ -375,6 +388,7 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
         updates_cut: update_rows.iter().filter(|u| u.status == UpdateStatus::Cut).count(),
         updates_solver_failure: update_rows.iter().filter(|u| u.status == UpdateStatus::SolverFailure).count(),
         wall_time: wall,
+        requests_csv: requests_csv.clone(),
         scenario: (**scenario).clone(),
     };
     Ok(Tables { summary, requests: rows, vehicles, updates: update_rows })

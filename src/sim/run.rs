@@ -19,7 +19,7 @@ use crate::matching::{Budget, Matcher, Settings, StatusQuo};
 use crate::model::{Instance, NodeId, Solution, StopKind};
 use crate::network::{LoadedNetwork, RoadNetwork, TravelTimes};
 use crate::sim::demand::{draw_trips, DemandSpec, Trip};
-use crate::sim::events::{EndReason, Event, UpdateStatus, WallTime};
+use crate::sim::events::{CsvDemand, EndReason, Event, UpdateStatus, WallTime};
 use crate::sim::fleet::{Activity, FleetVehicle};
 use crate::sim::scenario::{OdModel, Placement, Scenario};
 use crate::sim::traffic::{AgentId, Arrival, Millis, Position, Traffic, TrafficMode, Traversal, MS};
@@ -121,9 +121,65 @@ pub fn demand_spec(scenario: &Scenario, network: &LoadedNetwork, free_flow: &Tra
         slices: weights,
         trips: d.trips.ok_or_else(|| Error::invalid("demand.trips", "missing"))?,
         shared_share: d.shared_share.ok_or_else(|| Error::invalid("demand.shared_share", "missing"))?,
+        pax: d.pax,
     };
     spec.validate()?;
     Ok(spec)
+}
+
+/// The shared trips of a scenario's `demand.requests_csv`: the requests of `network.requests` whose
+/// time lies in the loading window, in time order (ids from 0), with what the import dropped.
+///
+/// # Errors
+/// The network was loaded without the requests ([`Scenario::load_network`] reads them), or no request
+/// falls in the window.
+fn csv_trips(scenario: &Scenario, network: &LoadedNetwork, file: &str) -> Result<(Vec<Trip>, CsvDemand), Error> {
+    let import = network.requests.as_deref().ok_or_else(|| {
+        Error::invalid("demand.requests_csv", "the network was loaded without its requests (Scenario::load_network)")
+    })?;
+    let (start, end) = scenario.loading_window()?;
+    let trips: Vec<Trip> = import
+        .requests
+        .iter()
+        .filter(|r| (start..end).contains(&r.time_s))
+        .enumerate()
+        .map(|(i, r)| Trip {
+            id: i as u32,
+            origin: r.origin,
+            destination: r.destination,
+            time: r.time_s,
+            shared: true,
+            pax: r.pax,
+        })
+        .collect();
+    if trips.is_empty() {
+        let span = match (import.requests.first(), import.requests.last()) {
+            (Some(a), Some(b)) => format!("its kept requests run from {} to {}", clock(a.time_s), clock(b.time_s)),
+            _ => "it keeps no request".into(),
+        };
+        return Err(Error::invalid(
+            "demand.requests_csv",
+            format!(
+                "no request of {file} falls in the loading window [{}, {}): {span}",
+                scenario.demand.start, scenario.demand.end
+            ),
+        ));
+    }
+    let counts = CsvDemand {
+        file: file.to_string(),
+        rows: import.rows,
+        outside: import.outside,
+        same_node: import.same_node,
+        out_of_order: import.out_of_order,
+        kept: import.requests.len(),
+        in_window: trips.len(),
+    };
+    Ok((trips, counts))
+}
+
+/// `HH:MM:SS` of seconds after midnight.
+fn clock(t: Seconds) -> String {
+    format!("{:02}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
 }
 
 /// The network the traffic model drives on: capacities scaled by the scenario's factors.
@@ -210,7 +266,16 @@ pub fn simulate(
     let free_flow = Arc::new(network.oracle()?);
     scenario.check_network(net, &free_flow)?;
     // The fleet is placed in proportion to these origin weights (`placement = "demand"`).
-    let (trips, origin_weights) = if scenario.demand.trip_list.is_empty() {
+    let mut csv_counts = None;
+    let (trips, origin_weights) = if let Some(file) = &scenario.demand.requests_csv {
+        let (trips, counts) = csv_trips(scenario, network, file)?;
+        csv_counts = Some(counts);
+        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+        for t in &trips {
+            *by_origin.entry(t.origin.index()).or_default() += 1.0;
+        }
+        (trips, by_origin)
+    } else if scenario.demand.trip_list.is_empty() {
         let spec = demand_spec(scenario, network, &free_flow)?;
         let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
         demand_rng.set_stream(1);
@@ -256,6 +321,7 @@ pub fn simulate(
         traffic: scenario.traffic.mode,
         shared_trips,
         private_trips,
+        requests_csv: csv_counts,
     });
     sim.place_fleet(origin_weights)?;
     for i in 0..sim.trips.len() {
@@ -400,7 +466,7 @@ impl Sim<'_> {
                 let f = (self.scenario.flexibility_min * 60.0).round() as Seconds;
                 let r = SimRequest {
                     trip,
-                    pax: self.scenario.demand.pax,
+                    pax: trip.pax,
                     direct_s,
                     latest_departure: trip.time + f,
                     latest_arrival: trip.time + direct_s + f,

@@ -32,7 +32,8 @@ pub struct Scenario {
     /// A name for reports.
     #[serde(default)]
     pub name: String,
-    /// The NET spec: `downtown`, `grid:RxC` or `tntp:DIR[?time=..&length=..]`.
+    /// The NET spec: `downtown`, `grid:RxC`, `tntp:DIR[?time=..&length=..]` or `osmnx:FILE`. A relative
+    /// `DIR` or `FILE` is taken relative to the scenario file's folder.
     #[serde(default = "default_network")]
     pub network: String,
     /// The seed of demand, fleet placement and every random choice.
@@ -105,7 +106,7 @@ pub struct DemandSection {
     /// Relative weight of each slice (empty: equal weights).
     #[serde(default)]
     pub slice_weights: Vec<f64>,
-    /// Passengers per shared request.
+    /// Passengers per shared request (drawn or listed trips; a request CSV gives its own).
     #[serde(default = "default_pax")]
     pub pax: u32,
     /// Explicit trips (`[[demand.trip]]`), for hand-made scenarios. When the list is not empty the run
@@ -114,6 +115,17 @@ pub struct DemandSection {
     /// time, then the order in the file.
     #[serde(default, rename = "trip", skip_serializing_if = "Vec::is_empty")]
     pub trip_list: Vec<TripEntry>,
+    /// A request CSV (`request_id,o_lat,o_lon,d_lat,d_lon,departure_time,passengers`, see
+    /// [`crate::network::requests_csv`]) whose requests in the loading window are the shared demand,
+    /// each with its own passenger count; it needs an `osmnx:` network (the coordinates are snapped to
+    /// its nodes). A relative path is taken relative to the scenario file's folder. With it, `trips`,
+    /// `shared_share`, `slice_weights`, `pax` and `[[demand.trip]]` must be absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub requests_csv: Option<String>,
+    /// Largest distance from a request's coordinates to its nearest node, metres (only with
+    /// `requests_csv`); requests farther away are dropped and counted.
+    #[serde(default = "default_snap_margin", skip_serializing_if = "is_default_snap_margin")]
+    pub snap_margin_m: f64,
 }
 
 /// One explicit trip of `[[demand.trip]]`.
@@ -259,6 +271,12 @@ fn default_slice() -> f64 {
 fn default_pax() -> u32 {
     1
 }
+fn default_snap_margin() -> f64 {
+    crate::network::requests_csv::DEFAULT_SNAP_MARGIN_M
+}
+fn is_default_snap_margin(m: &f64) -> bool {
+    m.to_bits() == default_snap_margin().to_bits()
+}
 fn default_placement() -> Placement {
     Placement::Demand
 }
@@ -299,9 +317,51 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::load`].
     pub fn parse(path: &Path, text: &str) -> Result<Self, Error> {
-        let scenario: Scenario = crate::sim::toml_file::parse_toml(path, text)?;
+        let mut scenario: Scenario = crate::sim::toml_file::parse_toml(path, text)?;
         scenario.validate().map_err(|e| e.in_file(path))?;
+        if let Some(folder) = path.parent() {
+            scenario.resolve_paths(folder);
+        }
         Ok(scenario)
+    }
+
+    /// Takes the relative file paths of `network` (`tntp:`, `osmnx:`) and `demand.requests_csv` as
+    /// relative to `folder` (the scenario file's), so that a scenario reads the same files from any
+    /// working folder. Absolute paths and an empty `folder` leave them as they are.
+    pub fn resolve_paths(&mut self, folder: &Path) {
+        let join = |p: &str| {
+            if folder.as_os_str().is_empty() || Path::new(p).is_absolute() {
+                p.to_string()
+            } else {
+                folder.join(p).to_string_lossy().into_owned()
+            }
+        };
+        for prefix in ["tntp:", "osmnx:"] {
+            if let Some(rest) = self.network.strip_prefix(prefix) {
+                self.network = format!("{prefix}{}", join(rest));
+            }
+        }
+        if let Some(csv) = &self.demand.requests_csv {
+            self.demand.requests_csv = Some(join(csv));
+        }
+    }
+
+    /// Loads the scenario's network and, with `demand.requests_csv`, its requests (snapped to the
+    /// network's nodes within `demand.snap_margin_m`).
+    ///
+    /// # Errors
+    /// The network's or the CSV's files missing or malformed (named with the field: `network`,
+    /// `demand.requests_csv`).
+    pub fn load_network(&self) -> Result<crate::network::LoadedNetwork, Error> {
+        let mut loaded = crate::network::NetSpec::parse(&self.network)
+            .and_then(|n| n.load())
+            .map_err(|e| Error::invalid("network", e.to_string()))?;
+        if let Some(csv) = &self.demand.requests_csv {
+            loaded
+                .read_requests(Path::new(csv), self.demand.snap_margin_m)
+                .map_err(|e| Error::invalid("demand.requests_csv", e.to_string()))?;
+        }
+        Ok(loaded)
     }
 
     /// Checks every value, naming the first bad field.
@@ -327,7 +387,34 @@ impl Scenario {
             return bad("end_cap_h", format!("{} is outside (0, 48]", self.end_cap_h));
         }
         let d = &self.demand;
-        if d.trip_list.is_empty() {
+        if let Some(csv) = &d.requests_csv {
+            if csv.is_empty() {
+                return bad("demand.requests_csv", "an empty path".into());
+            }
+            if !self.network.starts_with("osmnx:") {
+                return bad(
+                    "demand.requests_csv",
+                    format!(
+                        "needs an osmnx: network to snap the coordinates to (network is '{}')",
+                        crate::error::clip_middle(&self.network)
+                    ),
+                );
+            }
+            for (field, given) in [
+                ("demand.trips", d.trips.is_some()),
+                ("demand.shared_share", d.shared_share.is_some()),
+                ("demand.slice_weights", !d.slice_weights.is_empty()),
+                ("demand.trip", !d.trip_list.is_empty()),
+                ("demand.pax", d.pax != default_pax()),
+            ] {
+                if given {
+                    return bad(field, "must be absent when demand.requests_csv gives the requests".into());
+                }
+            }
+            if !(d.snap_margin_m.is_finite() && d.snap_margin_m > 0.0 && d.snap_margin_m <= 100_000.0) {
+                return bad("demand.snap_margin_m", format!("{} is outside (0, 100000]", d.snap_margin_m));
+            }
+        } else if d.trip_list.is_empty() {
             let trips = d.trips.ok_or_else(|| Error::invalid("demand.trips", "missing (or list [[demand.trip]])"))?;
             if !(trips.is_finite() && (0.0..=MAX_TRIPS).contains(&trips)) {
                 return bad("demand.trips", format!("{trips} is outside 0..={MAX_TRIPS}"));
@@ -360,7 +447,7 @@ impl Scenario {
             return bad("demand.slice_min", format!("{} is outside [1 s, 1440 min]", d.slice_min));
         }
         // A partial last slice would draw request times past demand.end (its times span a whole slice).
-        if d.trip_list.is_empty() && (end - start) % self.slice_s() != 0 {
+        if d.trip_list.is_empty() && d.requests_csv.is_none() && (end - start) % self.slice_s() != 0 {
             return bad(
                 "demand.end",
                 format!(
@@ -501,7 +588,14 @@ impl Scenario {
             .map(|(i, t)| {
                 let time = clock_seconds(&t.time)
                     .ok_or_else(|| Error::invalid(format!("demand.trip[{i}].time"), "not a time HH:MM or HH:MM:SS"))?;
-                Ok(Trip { id: 0, origin: NodeId(t.origin), destination: NodeId(t.destination), time, shared: t.shared })
+                Ok(Trip {
+                    id: 0,
+                    origin: NodeId(t.origin),
+                    destination: NodeId(t.destination),
+                    time,
+                    shared: t.shared,
+                    pax: self.demand.pax,
+                })
             })
             .collect::<Result<Vec<_>, Error>>()?;
         // Stable: equal times keep the file's order.

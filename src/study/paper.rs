@@ -93,7 +93,7 @@ pub fn grid(cfg: &PaperConfig) -> Grid {
     let ends = vec!["fig10-fleet210.toml".to_string(), "fig10-fleet290.toml".to_string()];
     let groups = if cfg.quick {
         vec![
-            GridGroup { scenarios: ends, algorithms: pair.clone(), options: Vec::new() },
+            GridGroup { scenarios: ends, algorithms: pair.clone(), options: Vec::new(), seeds: None },
             GridGroup {
                 scenarios: [
                     "table3-s1-demand10.toml",
@@ -107,12 +107,18 @@ pub fn grid(cfg: &PaperConfig) -> Grid {
                 .to_vec(),
                 algorithms: vec!["gmomatch".into()],
                 options: Vec::new(),
+                seeds: None,
             },
         ]
     } else {
         vec![
-            GridGroup { scenarios: files("fig10-"), algorithms: pair.clone(), options: Vec::new() },
-            GridGroup { scenarios: ends.clone(), algorithms: vec!["alonso-mora".into()], options: Vec::new() },
+            GridGroup { scenarios: files("fig10-"), algorithms: pair.clone(), options: Vec::new(), seeds: None },
+            GridGroup {
+                scenarios: ends.clone(),
+                algorithms: vec!["alonso-mora".into()],
+                options: Vec::new(),
+                seeds: None,
+            },
             GridGroup {
                 scenarios: ends,
                 algorithms: vec!["gmomatch".into()],
@@ -121,8 +127,9 @@ pub fn grid(cfg: &PaperConfig) -> Grid {
                     option_set("savings", "merge_weight", "savings"),
                     option_set("lp", "step1", "lp"),
                 ],
+                seeds: None,
             },
-            GridGroup { scenarios: files("table3-"), algorithms: pair, options: Vec::new() },
+            GridGroup { scenarios: files("table3-"), algorithms: pair, options: Vec::new(), seeds: None },
         ]
     };
     Grid {

@@ -17,10 +17,11 @@
 //! scenarios = ["fig10-fleet290.toml"]
 //! algorithms = ["gmomatch"]
 //! options = [{ label = "savings", merge_weight = "savings" }]
+//! seeds = [1]                                                    # this group only
 //! ```
 //!
 //! Each group contributes every scenario × algorithm × option set (`options` absent: one set, the
-//! scenario's own options) × seed. A run's id is `SCENARIO-ALGORITHM[-LABEL]-sSEED`, `SCENARIO` the
+//! scenario's own options) × seed (the group's `seeds` if given, else the grid's). A run's id is `SCENARIO-ALGORITHM[-LABEL]-sSEED`, `SCENARIO` the
 //! scenario's `name` (or its file stem); ids are unique within a grid. Runs are ordered by group, then
 //! scenario, algorithm, option set and seed; shard `I/N` takes the runs whose position is `I` modulo `N`.
 
@@ -63,6 +64,9 @@ pub struct GridGroup {
     /// Option sets (each with a `label`, the other keys matcher options); absent: the scenario's own.
     #[serde(default)]
     pub options: Vec<BTreeMap<String, toml::Value>>,
+    /// Seeds of this group's runs, instead of the grid's `seeds` (e.g. one seed for a costly matcher).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds: Option<Vec<u64>>,
 }
 
 /// One run of a sweep: a scenario with its algorithm, options and seed applied.
@@ -138,12 +142,16 @@ impl Grid {
         if grid.version != GRID_VERSION {
             return bad("version".into(), &format!("this build reads version {GRID_VERSION}, found {}", grid.version));
         }
-        if grid.seeds.is_empty() {
-            return bad("seeds".into(), "no seed");
-        }
-        if grid.seeds.iter().collect::<BTreeSet<_>>().len() != grid.seeds.len() {
-            return bad("seeds".into(), "a seed is given twice");
-        }
+        let check_seeds = |field: String, seeds: &[u64]| -> Result<(), Error> {
+            if seeds.is_empty() {
+                return Err(Error::invalid(field, "no seed").in_file(path));
+            }
+            if seeds.iter().collect::<BTreeSet<_>>().len() != seeds.len() {
+                return Err(Error::invalid(field, "a seed is given twice").in_file(path));
+            }
+            Ok(())
+        };
+        check_seeds("seeds".into(), &grid.seeds)?;
         if grid.groups.is_empty() {
             return bad("group".into(), "no [[group]]");
         }
@@ -153,6 +161,9 @@ impl Grid {
             }
             if group.algorithms.is_empty() {
                 return bad(format!("group[{g}].algorithms"), "empty");
+            }
+            if let Some(seeds) = &group.seeds {
+                check_seeds(format!("group[{g}].seeds"), seeds)?;
             }
             for (k, set) in group.options.iter().enumerate() {
                 match set.get("label") {
@@ -206,7 +217,7 @@ impl Grid {
                         );
                         configured.validate().map_err(|e| e.within(field.clone()))?;
                         crate::sim::scenario_matcher(&configured).map_err(|e| e.within(field.clone()))?;
-                        for &seed in &self.seeds {
+                        for &seed in group.seeds.as_ref().unwrap_or(&self.seeds) {
                             let scenario = Scenario { seed, ..configured.clone() };
                             let id = run_id(&name, algo, &label, seed);
                             if !ids.insert(id.clone()) {

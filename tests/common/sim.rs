@@ -75,7 +75,7 @@ impl Observer for Recheck {
 
 /// Runs `scenario` with its own matcher, re-checking every batch; panics if the run fails.
 pub fn run(scenario: &Scenario) -> (Vec<Event>, Recheck) {
-    let network = load(&scenario.network);
+    let network = scenario.load_network().unwrap_or_else(|e| panic!("{e}"));
     let matcher = scenario_matcher(scenario).unwrap();
     let mut recheck = Recheck::for_algo(&scenario.matcher.algo);
     let events = simulate(scenario, &network, matcher.as_ref(), &mut recheck).unwrap_or_else(|e| panic!("{e}"));

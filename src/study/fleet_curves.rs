@@ -89,7 +89,7 @@ impl Curve {
 pub struct Setting {
     /// The setting's name (see the module docs).
     pub name: String,
-    /// The scenario names of its runs, sorted, each once.
+    /// The scenario names of its runs, by fleet size then name, each once.
     pub scenario_names: Vec<String>,
     /// The scenario the runs share: `name` empty, `seed` 0, `fleet.size` 0, no start nodes, the default
     /// matcher.
@@ -160,8 +160,10 @@ pub fn fleet_curves(records: &[RunRecord]) -> Vec<Setting> {
         .map(|(k, (scenario, runs))| {
             let unique = stems[k].as_ref().filter(|s| stems.iter().filter(|o| o.as_ref() == Some(s)).count() == 1);
             let name = unique.cloned().unwrap_or_else(|| format!("setting-{}", k + 1));
-            let mut scenario_names: Vec<String> = runs.iter().map(|r| r.spec.scenario_name.clone()).collect();
-            scenario_names.sort();
+            let mut named: Vec<(usize, &str)> =
+                runs.iter().map(|r| (r.spec.scenario.fleet.size, r.spec.scenario_name.as_str())).collect();
+            named.sort_unstable();
+            let mut scenario_names: Vec<String> = named.into_iter().map(|(_, n)| n.to_string()).collect();
             scenario_names.dedup();
             let mut fleets: Vec<usize> = runs.iter().map(|r| r.spec.scenario.fleet.size).collect();
             fleets.sort_unstable();
@@ -313,6 +315,7 @@ mod tests {
         let s = fleet_curves(&records);
         assert_eq!(s.len(), 2);
         assert_eq!((s[0].name.as_str(), s[0].fleets.clone()), ("city", vec![2, 5]));
+        assert_eq!(s[0].scenario_names, ["city-fleet2", "city-fleet5"]);
         assert_eq!((s[1].name.as_str(), s[1].fleets.clone()), ("setting-2", vec![2, 3]));
         let names: Vec<String> = s[0].curves.iter().map(Curve::name).collect();
         assert_eq!(names, ["gmomatch", "simonetto"]);

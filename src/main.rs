@@ -112,6 +112,10 @@ enum Command {
         /// NET: downtown, grid:ROWSxCOLS, tntp:DIR or osmnx:FILE.
         #[arg(long, default_value = "downtown")]
         network: String,
+        /// Also write every link as CSV `from,to,length_m,free_flow_s` (0-based node indices, the
+        /// network as the simulator sees it): for peer tools.
+        #[arg(long, value_name = "FILE")]
+        links_csv: Option<PathBuf>,
     },
 }
 
@@ -405,9 +409,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 None => emit(None, &ridematch::sim::tables(&events)?.summary),
             }
         }
-        Command::Network { network } => {
+        Command::Network { network, links_csv } => {
             let loaded = NetSpec::parse(&network)?.load()?;
             let net = &loaded.network;
+            if let Some(path) = &links_csv {
+                write_atomic(path, &links_csv_bytes(net)?)?;
+            }
             let tt = loaded.oracle()?;
             let zones = net.nodes().filter(|(_, n)| !n.through).count();
             let bounds = net.bounds();
@@ -429,6 +436,27 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// Every link of `net` as CSV rows `from,to,length_m,free_flow_s`, in link order.
+fn links_csv_bytes(net: &ridematch::network::RoadNetwork) -> anyhow::Result<Vec<u8>> {
+    #[derive(serde::Serialize)]
+    struct Row {
+        from: usize,
+        to: usize,
+        length_m: ridematch::units::Metres,
+        free_flow_s: ridematch::units::Seconds,
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for (_, from, to, link) in net.links() {
+        w.serialize(Row {
+            from: from.index(),
+            to: to.index(),
+            length_m: link.length_m,
+            free_flow_s: link.free_flow_s,
+        })?;
+    }
+    Ok(w.into_inner()?)
 }
 
 fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {

@@ -456,3 +456,29 @@ fn enroute_vehicles_on_anaheim() {
         ok(&["check", "--instance", s(&inst), "--solution", s(&sol)]);
     }
 }
+
+#[test]
+fn network_writes_its_links_as_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("links.csv");
+    let small = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/osmnx/small.json");
+    let spec = format!("osmnx:{}", small.display());
+    let v: Value = serde_json::from_str(&ok(&["network", "--network", &spec, "--links-csv", s(&out)])).unwrap();
+    assert_eq!(v["links"], 4);
+    // The import as tests/osmnx.rs pins it: the largest component, the fastest parallel, times ≥ 1 s.
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        "from,to,length_m,free_flow_s\n0,1,120,5\n1,0,111,1\n1,2,84,8\n2,0,140,1\n"
+    );
+    // grid:3x4: one row per directed link, 20 s each, in 0-based node indices.
+    ok(&["network", "--network", "grid:3x4", "--links-csv", s(&out)]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<u64>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 34);
+    assert!(rows.iter().all(|r| r[0] < 12 && r[1] < 12 && r[0] != r[1] && r[3] == 20), "{text}");
+    // A folder that does not exist: bad input, nothing written.
+    let bad = dir.path().join("no/such/links.csv");
+    let stderr = exits(2, &["network", "--network", "grid:3x4", "--links-csv", s(&bad)]);
+    assert!(stderr.contains("links.csv"), "{stderr}");
+}

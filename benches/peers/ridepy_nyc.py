@@ -64,7 +64,22 @@ from ridepy.util.spaces import DiGraph
 from ridepy.vehicle_state import VehicleState
 
 REPO = Path(__file__).resolve().parents[2]
-DATA = REPO.parent / "shared" / "data" / "nyc-manhattan-hive"
+
+
+def shared_data() -> Path:
+    """../shared/data/nyc-manhattan-hive beside the clone (for a git worktree: beside the main clone)."""
+    beside = REPO.parent / "shared" / "data" / "nyc-manhattan-hive"
+    if beside.exists():
+        return beside
+    common = subprocess.run(
+        ["git", "-C", str(REPO), "rev-parse", "--path-format=absolute", "--git-common-dir"],
+        capture_output=True, text=True, check=False,
+    ).stdout.strip()
+    main_clone = Path(common).parent if common else REPO
+    return main_clone.parent / "shared" / "data" / "nyc-manhattan-hive"
+
+
+DATA = shared_data()
 MATCHERS = ("gmomatch", "simonetto", "alonso-mora")
 
 # Path weights for the tie-break: time first, then length (metres; a path is far shorter than 10^7 m).
@@ -469,7 +484,7 @@ def main_table(rows: list) -> list:
 
 
 def versions(binary: Path) -> dict:
-    rm = run([str(binary), "--version"]).stdout.strip()
+    rm = run([str(binary), "--version"]).stdout.strip().removeprefix("ridematch ")
     commit = run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"]).stdout.strip()
     dirty = run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"]).stdout.strip()
     return {
@@ -521,9 +536,11 @@ def report(args, header: dict, rows: list, ridematch_runs: list, ridepy_out: Out
         "",
         f"Input: {header['network']} ({header['nodes']} nodes, {header['links']} links after ridematch's import), "
         f"requests {header['requests_from']} from {args.start} to {args.end}: {header['requests']} requests "
-        f"after ridematch's mapping to nodes; fleet {args.fleet} x capacity {args.capacity}, "
+        f"after ridematch's mapping to nodes ({header['import']}); fleet {args.fleet} x capacity {args.capacity}, "
         f"f = {args.flexibility_min} min, Δ = {args.delta_s} s (ridematch only), dwell 0, free-flow times "
-        f"(`traffic.mode = \"off\"`), every vehicle starting at the node ridematch placed it on (seed {args.seed}).",
+        f"(`traffic.mode = \"off\"`), every vehicle of both tools starting at the node ridematch placed it on "
+        f"(`fleet.placement = \"demand\"`: drawn with seed {args.seed} in proportion to the window's request "
+        "origins).",
         "",
         *main_table(rows),
         "",
@@ -551,7 +568,8 @@ def report(args, header: dict, rows: list, ridematch_runs: list, ridepy_out: Out
         "vehicles along time-shortest paths and re-route from the next node. ridepy's C++ graph space is "
         "undirected (it would make one-way streets two-way), so ridepy runs on its pure-Python "
         "directed-graph components here, with its brute-force dispatcher in Python.",
-        "- **Passengers**: ridepy's pure-Python components count one seat per request.",
+        f"- **Passengers**: ridepy's pure-Python components count one seat per request; "
+        f"{header['multi_passenger_rows']} rows of {header['requests_from']} ask for more than one.",
         "- **Indicators**: computed by this script with the same formulas for both: service rate = delivered "
         "/ requests; wait = pickup - request time; detour = (drop-off - pickup) - H_r; means over delivered "
         "requests; km = lengths of the links driven (ridematch: vehicles.csv; ridepy: its route through "
@@ -642,10 +660,11 @@ def compare(args, work: Path, network_spec: str, trips=None, fleet_nodes=None):
     scenario = work / "scenario.toml"
     scenario.write_text(scenario_text)
     rows, ridematch_runs = [], []
+    header["import"] = "hand-made trips"
     starts = requests = None
     for algo in [m.strip() for m in args.matchers.split(",") if m.strip()]:
         print(f"ridematch {algo} ...", file=sys.stderr, flush=True)
-        out, s, reqs, _ = run_ridematch(args.binary, scenario, algo, work / algo, args.timeout_s)
+        out, s, reqs, summary = run_ridematch(args.binary, scenario, algo, work / algo, args.timeout_s)
         if out is None:
             rows.append((f"ridematch {algo}", None))
             continue
@@ -656,12 +675,21 @@ def compare(args, work: Path, network_spec: str, trips=None, fleet_nodes=None):
         ind = indicators(requests, out)
         rows.append((out.tool, ind))
         ridematch_runs.append((out, ind))
+        counts = summary.get("requests_csv")
+        if counts:
+            header["import"] = (
+                f"of the file's {counts['rows']} rows {counts['outside']} lie farther than 500 m from the graph, "
+                f"{counts['same_node']} snap to one node, {counts['kept']} are kept, {counts['in_window']} in the window"
+            )
     if starts is None:
         raise SystemExit("no ridematch run finished: nothing to give ridepy")
     print(f"ridepy on {len(requests)} requests ...", file=sys.stderr, flush=True)
     rp = run_ridepy(net, requests, starts, args.capacity)
     rows.insert(0, (rp.tool, indicators(requests, rp)))
     header.update(requests=len(requests), requests_from=Path(args.requests).name)
+    if trips is None:
+        with open(args.requests, newline="") as f:
+            header["multi_passenger_rows"] = sum(1 for r in csv.DictReader(f) if int(r["passengers"]) != 1)
     return header, rows, ridematch_runs, rp, scenario_text
 
 

@@ -557,6 +557,12 @@ def report(args, header: dict, rows: list, ridematch_runs: list, ridepy_out: Out
         f"{args.delta_s} s on all open requests and the vehicles' current plans (GMOMatch: assignment, then "
         "merging of vehicles' tours; Simonetto: one new request per vehicle per update; Alonso-Mora: trips "
         "over an RTV graph, reassigning requests not yet picked up).",
+        "- **Objectives**: ridepy's dispatcher picks, for the one new request, the vehicle and insertion "
+        "positions that add the least drive time (in seconds) to that vehicle's stop list, rejecting only "
+        "when nothing is feasible. ridematch's matchers first serve as many of the batch's requests as they "
+        "can (GMOMatch's Step 1, Simonetto's assignment and Alonso-Mora's trip ILP: most served, then least "
+        "cost), each with its default options; Alonso-Mora runs with `preset=deterministic` (work limits, "
+        "no wall-clock limits), as it always does in `ridematch simulate`.",
         "- **Unserved requests**: ridepy rejects a request at once when no vehicle can insert it within both "
         "windows; ridematch leaves it open and it expires at the first update after its latest pickup "
         "q_r, so a request can wait up to Δ before it is even considered, and can be matched at any "

@@ -223,7 +223,6 @@ class Outcome:
     dropoff: dict
     km: list  # per vehicle
     wall_s: float
-    notes: list = field(default_factory=list)
     own: dict = field(default_factory=dict)  # the tool's own figures, for the cross-check table
 
 

@@ -4,6 +4,11 @@
 //! bookkeeping). Alonso-Mora with its deterministic caps runs when `RIDEMATCH_BENCH_AM=1` (minutes).
 //! Where the time goes is in each run's `wall_time` (traffic, oracle, matching): see
 //! reports/benchmarks.md.
+//!
+//! The city targets (`instances/nyc/`, read from `../shared/data`; skipped with a message when absent):
+//! the Manhattan evening peak hour with 1,000 vehicles, GMOMatch (target ≤ 60 s), and the whole day
+//! (target ≤ 10 min; when `RIDEMATCH_BENCH_DAY=1`, minutes). Each sample loads the network and the
+//! requests as `ridematch simulate` does.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use ridematch::network::NetSpec;
@@ -40,5 +45,26 @@ fn bench_simulate(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_simulate);
+fn bench_nyc(c: &mut Criterion) {
+    let mut g = c.benchmark_group("simulate_nyc");
+    g.sample_size(10);
+    let mut cases = vec![("peak-fleet1000-gmomatch", "peak-cap4-fleet1000.toml")];
+    if std::env::var("RIDEMATCH_BENCH_DAY").is_ok_and(|v| v == "1") {
+        cases.push(("day-fleet1000-gmomatch", "day-cap4-fleet1000.toml"));
+    }
+    for (name, file) in cases {
+        let s = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("instances/nyc").join(file)).unwrap();
+        if let Err(e) = s.load_network() {
+            eprintln!("skipping {name}: {e}");
+            continue;
+        }
+        let matcher = scenario_matcher(&s).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| simulate(&s, &s.load_network().unwrap(), matcher.as_ref(), &mut Quiet).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_simulate, bench_nyc);
 criterion_main!(benches);

@@ -171,3 +171,23 @@ fn a_group_may_run_its_own_seeds() {
         "{ids:?}"
     );
 }
+
+#[test]
+fn a_grown_grid_extends_its_folder_and_runs_only_the_new_runs() {
+    let (dir, grid) = setup();
+    let out = dir.path().join("grown-out");
+    sweep(&grid, &out, &[]);
+    let before = results(&out);
+    std::fs::write(&grid, format!("{GRID}[[group]]\nscenarios = [\"tiny.toml\"]\nalgorithms = [\"status-quo\"]\nseeds = [1]\n"))
+        .unwrap();
+    let o = bin().args(["sweep", "--grid"]).arg(&grid).arg("--out").arg(&out).output().unwrap();
+    let said = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{said}");
+    assert!(said.contains("1 run now, 6 already finished"), "{said}");
+    let after = results(&out);
+    assert_eq!(after.len(), 7);
+    assert!(before.iter().all(|r| after.contains(r)));
+    // A shard of the grown grid may not mix with the whole-grid folder.
+    let o = bin().args(["sweep", "--grid"]).arg(&grid).arg("--out").arg(&out).args(["--shard", "0/2"]).output().unwrap();
+    assert!(o.status.success(), "same runs, same grid: {}", String::from_utf8_lossy(&o.stderr));
+}

@@ -173,7 +173,8 @@ pub struct SweepOutcome {
 /// grid or build). `done` is called after each run. Then writes `results.csv` and `sweep.json`.
 ///
 /// # Errors
-/// A folder made by another grid or version; a run that fails (the others still finish and are kept;
+/// A folder made by another grid or version (a folder that a whole-grid sweep made may be extended by
+/// the same grid with runs added, swept whole); a run that fails (the others still finish and are kept;
 /// the error lists every failed run).
 pub fn run_sweep(
     grid_name: &str,
@@ -188,7 +189,13 @@ pub fn run_sweep(
     let mut shards = vec![format!("{}/{}", shard.index, shard.count)];
     if manifest_path.is_file() {
         let old: Manifest = crate::io::read_json(&manifest_path)?;
-        check_compatible(&manifest_path, &old, grid_name, &grid_runs)?;
+        // A grid that only grew (runs added to it) may extend a folder that a whole-grid sweep made:
+        // the runs it holds are still checked one by one below.
+        let grown = shard.count == 1
+            && old.grid == grid_name
+            && old.shards == ["0/1"]
+            && old.grid_runs.iter().all(|id| grid_runs.contains(id));
+        check_compatible(&manifest_path, &old, grid_name, if grown { &old.grid_runs } else { &grid_runs })?;
         shards.extend(old.shards);
         shards.sort();
         shards.dedup();

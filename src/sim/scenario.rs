@@ -290,6 +290,27 @@ fn default_one() -> f64 {
     1.0
 }
 
+/// `path` with `.` dropped and each `dir/..` pair removed, without reading the file system
+/// (`instances/nyc/../../data` → `../data`); a leading `..` stays.
+fn lexical_clean(path: &Path) -> std::path::PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component> = Vec::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            Component::ParentDir if matches!(out.last(), Some(Component::RootDir | Component::Prefix(_))) => {}
+            other => out.push(other),
+        }
+    }
+    if out.is_empty() {
+        return std::path::PathBuf::from(".");
+    }
+    out.iter().collect()
+}
+
 /// Seconds after midnight of `HH:MM` or `HH:MM:SS`.
 pub fn clock_seconds(s: &str) -> Option<Seconds> {
     let parts: Vec<&str> = s.split(':').collect();
@@ -333,7 +354,7 @@ impl Scenario {
             if folder.as_os_str().is_empty() || Path::new(p).is_absolute() {
                 p.to_string()
             } else {
-                folder.join(p).to_string_lossy().into_owned()
+                lexical_clean(&folder.join(p)).to_string_lossy().into_owned()
             }
         };
         for prefix in ["tntp:", "osmnx:"] {
@@ -693,6 +714,14 @@ mod tests {
             let e = Scenario::parse(Path::new("s.toml"), &MINIMAL.replace(from, to)).unwrap_err().to_string();
             assert!(e.contains(field) && e.contains("s.toml"), "{field}: {e}");
         }
+    }
+
+    #[test]
+    fn relative_paths_are_cleaned_lexically() {
+        assert_eq!(lexical_clean(Path::new("instances/nyc/../../../shared/x.json")), Path::new("../shared/x.json"));
+        assert_eq!(lexical_clean(Path::new("./a/./b/../c")), Path::new("a/c"));
+        assert_eq!(lexical_clean(Path::new("/a/../../b")), Path::new("/b"));
+        assert_eq!(lexical_clean(Path::new("a/..")), Path::new("."));
     }
 
     #[test]

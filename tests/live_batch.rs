@@ -2,6 +2,8 @@
 //! committed plan made late by congestion has its windows widened, the lateness recorded, and the
 //! batch stays valid (worked by hand on a line of four nodes, 20 s a link).
 
+mod common;
+
 use ridematch::batch::{build_live_batch, Lateness, LiveRequest, LiveVehicle};
 use ridematch::model::{NodeId, RequestId, StopKind, VehicleId};
 use ridematch::network::{grid, TravelTimes};
@@ -87,4 +89,25 @@ fn an_inconsistent_state_is_an_error_naming_it() {
     let vehs = [vehicle(9, 0, 100, vec![2], vec![(2, StopKind::Pickup), (2, StopKind::Dropoff)])];
     let e = build_live_batch("grid:1x4", 100, 0, &reqs, &vehs, oracle, None).unwrap_err().to_string();
     assert!(e.contains("live vehicle 9") && e.contains("unknown request key 2"), "{e}");
+}
+
+#[test]
+fn onboard_riders_alone_get_the_time_their_own_route_needs() {
+    // Zones break the triangle inequality: node 0 → zone 20 → node 19 takes 2 s, but a path from 0
+    // to 19 may not pass through the zone and takes 140 s. The vehicle at 0 (t = 100) carries rider 1
+    // to 19 (l = 150) and holds request 2 (zone 20 → 19): its plan drops rider 1 at 102, on time; with
+    // request 2 released (as Alonso-Mora may do) rider 1 alone arrives at 240, so l becomes 240.
+    let oracle = common::zone_oracle();
+    let reqs = [request(1, 5, 19, 0, 50, 150, 100), request(2, 20, 19, 100, 130, 200, 1)];
+    let plan = vec![(2, StopKind::Pickup), (1, StopKind::Dropoff), (2, StopKind::Dropoff)];
+    let mut v = vehicle(0, 0, 100, vec![2], plan);
+    v.onboard = vec![1];
+    let b = build_live_batch("grid:4x5", 100, 0, &reqs, &[v], oracle, None).unwrap();
+    assert_eq!(b.lateness, [Lateness { request: 1, kind: StopKind::Dropoff, late_s: 90 }]);
+    assert_eq!(b.instance.request(RequestId(0)).latest_arrival, 240);
+    let v = b.instance.vehicle(VehicleId(0));
+    check_plan(&b.instance, v.id, &v.plan, Holding::Own).expect("the status quo is feasible");
+    let alone = [v.plan[1]];
+    let s = check_plan(&b.instance, v.id, &alone, Holding::Reassignable).expect("rider 1 alone is feasible");
+    assert_eq!(s.times, [240]);
 }

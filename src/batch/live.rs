@@ -6,7 +6,10 @@
 //! a vehicle holds. Direct times are frozen at reveal (`direct_s`). **Late commitments** are a status:
 //! when congestion makes a vehicle's current plan miss a committed window, that window is widened to
 //! the plan's time for it before the instance is built, and the lateness is returned, so that the
-//! status quo is always feasible and no matcher may make those requests later still.
+//! status quo is always feasible and no matcher may make those requests later still. The onboard
+//! riders' drop-offs alone (the plan with its pickups released, as Alonso-Mora may do) are timed too:
+//! without the triangle inequality (TNTP zones) they can come later than in the whole plan, and their
+//! windows are widened to that time as well.
 
 use crate::ids::{NodeId, RequestId, VehicleId};
 use crate::model::{Instance, InstanceFile, Request, Stop, StopKind, Vehicle, MAX_ABS_TIME};
@@ -99,6 +102,12 @@ impl IdMap {
     }
 }
 
+/// The drop-offs of `v`'s onboard riders in its plan's order: what is left of the plan when every
+/// assigned request is released.
+fn onboard_only(v: &Vehicle) -> Vec<Stop> {
+    v.plan.iter().copied().filter(|s| s.kind == StopKind::Dropoff && v.onboard.contains(&s.request)).collect()
+}
+
 /// A batch built from a live state.
 #[derive(Clone, Debug)]
 pub struct LiveBatch {
@@ -176,7 +185,13 @@ pub fn build_live_batch(
     file.dwell_s = dwell_s;
     let mut file = file.with_link_times(link_times_s.map(<[Seconds]>::to_vec));
     if let Ok(instance) = Instance::new(file.clone(), Arc::clone(&oracle)) {
-        return Ok(LiveBatch { instance, ids, lateness: Vec::new() });
+        if instance
+            .vehicles()
+            .iter()
+            .all(|v| check_plan(&instance, v.id, &onboard_only(v), Holding::Reassignable).is_ok())
+        {
+            return Ok(LiveBatch { instance, ids, lateness: Vec::new() });
+        }
     }
     // Some plan misses a window (or the state is inconsistent): time every plan with the held
     // requests' windows open, then widen each missed window to the plan's time for it.
@@ -198,11 +213,18 @@ pub fn build_live_batch(
                 format!("{} violation(s) in its plan", violations.len()),
             )
         })?;
-        for (stop, &t) in v.plan.iter().zip(&schedule.times) {
+        // The plan, and the plan with its pickups dropped: a matcher that may release assigned
+        // requests (Alonso-Mora) must be able to keep the onboard riders alone, and without the
+        // triangle inequality (zones) that route can be later than the whole plan.
+        let alone = onboard_only(v);
+        let alone_times =
+            check_plan(&relaxed, v.id, &alone, Holding::Reassignable).map(|s| s.times).unwrap_or_default();
+        for (stop, &t) in v.plan.iter().zip(&schedule.times).chain(alone.iter().zip(&alone_times)) {
             let (q, l) = original[stop.request.index()];
             let limit = if stop.kind == StopKind::Pickup { q } else { l };
             if t > limit {
-                late.insert((stop.request, stop.kind), t);
+                let at = late.entry((stop.request, stop.kind)).or_insert(t);
+                *at = (*at).max(t);
             }
         }
     }

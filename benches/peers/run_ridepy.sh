@@ -33,7 +33,7 @@ PIP_CONSTRAINT="$PWD/benches/peers/requirements.txt" \
 
 cargo build --release
 # The report quotes the command it was run with.
-RIDEPY_PEER_COMMAND="bash benches/peers/run_ridepy.sh$(printf ' %q' "$@")"
+RIDEPY_PEER_COMMAND="bash benches/peers/run_ridepy.sh${*:+$(printf ' %q' "$@")}"
 export RIDEPY_PEER_COMMAND
 # ridepy_nyc.py finds target/release/ridematch (or $CARGO_TARGET_DIR/release/ridematch) itself.
 exec "$venv/bin/python" benches/peers/ridepy_nyc.py "$@"

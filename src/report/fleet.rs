@@ -241,7 +241,7 @@ fn readme(
         let mut d = Table::new(&["", ""]);
         d.push(vec!["scenarios".into(), names]);
         d.push(vec!["fleet sizes".into(), fleets]);
-        for (k, v) in describe(&setting.scenario) {
+        for (k, v) in describe(&setting.scenario, setting.requests_csv.as_ref()) {
             d.push(vec![k, v]);
         }
         s.push_str(&d.markdown());

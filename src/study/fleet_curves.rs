@@ -10,7 +10,7 @@
 //! different stems, the stem is empty or not a plain file name, or two settings would share it, it is
 //! `setting-K` (`K` its position, from 1). The files are written by [`crate::report::fleet`].
 
-use crate::sim::events::EndReason;
+use crate::sim::events::{CsvDemand, EndReason};
 use crate::sim::scenario::MatcherSection;
 use crate::sim::Scenario;
 use crate::study::paper_stats::{algo_rank, option_list, stats_over, Indicator};
@@ -96,6 +96,8 @@ pub struct Setting {
     pub scenario: Scenario,
     /// Its fleet sizes, sorted.
     pub fleets: Vec<usize>,
+    /// What its request CSV held (`demand.requests_csv`; the same for every run of the setting).
+    pub requests_csv: Option<CsvDemand>,
     /// The curves, in algorithm order (GMOMatch, Simonetto, Alonso-Mora, then by name), then label.
     pub curves: Vec<Curve>,
 }
@@ -168,7 +170,8 @@ pub fn fleet_curves(records: &[RunRecord]) -> Vec<Setting> {
             let mut fleets: Vec<usize> = runs.iter().map(|r| r.spec.scenario.fleet.size).collect();
             fleets.sort_unstable();
             fleets.dedup();
-            Setting { name, scenario_names, scenario, fleets, curves: curves(&runs) }
+            let requests_csv = runs.iter().find_map(|r| r.summary.requests_csv.clone());
+            Setting { name, scenario_names, scenario, fleets, requests_csv, curves: curves(&runs) }
         })
         .collect()
 }
@@ -206,11 +209,21 @@ fn point(fleet: usize, mut runs: Vec<&RunRecord>) -> FleetPoint {
     }
 }
 
-/// The setting as `(what, value)` rows: network, demand (source, trips, shared share, window), capacity,
-/// Δ, f, dwell, traffic (mode, background, capacity factors) and the end cap.
-pub fn describe(s: &Scenario) -> Vec<(String, String)> {
+/// The setting as `(what, value)` rows: network, demand (source, trips, shared share, window; for a
+/// request CSV what `csv` says it held), capacity, Δ, f, dwell, traffic (mode, background, capacity
+/// factors) and the end cap.
+pub fn describe(s: &Scenario, csv: Option<&CsvDemand>) -> Vec<(String, String)> {
     let d = &s.demand;
-    let demand = if d.trip_list.is_empty() {
+    let demand = if let Some(file) = &d.requests_csv {
+        let counts = csv.map_or_else(String::new, |c| {
+            format!(
+                ": {} requests in the window, of {} kept ({} rows; dropped: {} farther than {} m from the network, \
+                 {} on one node)",
+                c.in_window, c.kept, c.rows, c.outside, d.snap_margin_m, c.same_node
+            )
+        });
+        format!("the requests of `{file}` over {}–{}{counts}", d.start, d.end)
+    } else if d.trip_list.is_empty() {
         format!(
             "{} OD, {} trips expected over {}–{}, {} % shared",
             format!("{:?}", d.od).to_lowercase(),
@@ -241,7 +254,10 @@ pub fn describe(s: &Scenario) -> Vec<(String, String)> {
     vec![
         ("network".into(), format!("`{}`", s.network)),
         ("demand".into(), demand),
-        ("passengers per request".into(), d.pax.to_string()),
+        (
+            "passengers per request".into(),
+            if d.requests_csv.is_some() { "the CSV's".into() } else { d.pax.to_string() },
+        ),
         ("capacity".into(), s.fleet.capacity.to_string()),
         ("fleet placement".into(), format!("{:?}", s.fleet.placement).to_lowercase()),
         ("Δ (update interval)".into(), format!("{} s", s.update_interval_s)),

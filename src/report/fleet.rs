@@ -186,7 +186,7 @@ type Key = (usize, String, String, Vec<String>);
 /// `ind` against fleet size, one line per curve with its 95 % band (none where every point has one run).
 fn chart(s: &Setting, ind: Indicator, log_y: bool, palette: &[Key]) -> LineChart {
     let mut c = LineChart {
-        title: format!("{}: {} against fleet size (mean ± 95 % CI over seeds)", s.name, ind.label()),
+        title: format!("{}: {} (mean ± 95 % CI)", s.name, ind.label()),
         x_label: "fleet size (vehicles)".into(),
         y_label: if log_y { format!("{}, log scale", ind.label()) } else { ind.label().to_string() },
         log_y,

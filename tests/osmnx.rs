@@ -1,6 +1,9 @@
 //! The OSMnx importer and the request CSV reader: hand-written fixtures (tests/fixtures/osmnx/) and the
 //! shared Manhattan files.
 
+#[path = "common/data.rs"]
+mod data;
+
 use ridematch::ids::NodeId;
 use ridematch::network::osmnx::{self, OsmnxImport};
 use ridematch::network::requests_csv::{self, NodeLocator, DEFAULT_SNAP_MARGIN_M};
@@ -142,23 +145,9 @@ fn malformed_request_rows_are_refused_with_line_and_column() {
     }
 }
 
-/// The shared NYC folder, or `None` (with a note) outside CI when it is missing. The folder is
-/// `../shared/data/nyc-manhattan-hive` beside the crate, or `$RIDEMATCH_NYC_DATA` when set.
-fn shared_nyc(test: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os("RIDEMATCH_NYC_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/nyc-manhattan-hive")));
-    if dir.join("manhattan_network.json").is_file() {
-        return Some(dir);
-    }
-    assert!(std::env::var_os("CI").is_none(), "CI is set but the NYC data folder {} is missing", dir.display());
-    eprintln!("skipping {test}: no data folder at {}", dir.display());
-    None
-}
-
 #[test]
 fn manhattan_imports_whole_and_its_requests_snap() {
-    let Some(dir) = shared_nyc("manhattan_imports_whole_and_its_requests_snap") else { return };
+    let Some(dir) = data::nyc_dir("manhattan_imports_whole_and_its_requests_snap") else { return };
     let imp = osmnx::load(&dir.join("manhattan_network.json")).unwrap();
     // The file: 4,197 nodes, 7,534 links; 5 are slower parallels; the graph is strongly connected.
     assert_eq!((imp.file_nodes, imp.file_links), (4197, 7534));

@@ -2,6 +2,8 @@
 //! fixture with five hand-written requests, the scenario checks, and ten minutes of the real Manhattan
 //! peak hour (`instances/nyc/`), each run through the simulator's invariants with every batch re-checked.
 
+#[path = "common/data.rs"]
+mod data;
 #[path = "common/sim.rs"]
 mod sim;
 
@@ -134,23 +136,17 @@ fn bad_csv_scenarios_name_the_field() {
     assert!(!dir.path().join("out").exists());
 }
 
-/// The NYC scenario file with the data folder replaced by `$RIDEMATCH_NYC_DATA` when set; `None` (with
-/// a note) outside CI when the data are missing.
+/// The NYC scenario file, its data read from `$RIDEMATCH_NYC_DATA` when set; `None` (with a note)
+/// outside CI when the data are missing.
 fn nyc_scenario(test: &str) -> Option<Scenario> {
+    let dir = data::nyc_dir(test)?;
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("instances/nyc/peak-cap4-fleet1000.toml");
     let mut sc = Scenario::load(&file).unwrap();
-    if let Some(dir) = std::env::var_os("RIDEMATCH_NYC_DATA") {
-        let dir = PathBuf::from(dir);
+    if std::env::var_os("RIDEMATCH_NYC_DATA").is_some() {
         sc.network = format!("osmnx:{}", dir.join("manhattan_network.json").display());
         sc.demand.requests_csv = Some(dir.join("nyc_20k.csv").display().to_string());
     }
-    let csv = PathBuf::from(sc.demand.requests_csv.clone().unwrap());
-    if csv.is_file() {
-        return Some(sc);
-    }
-    assert!(std::env::var_os("CI").is_none(), "CI is set but the NYC data file {} is missing", csv.display());
-    eprintln!("skipping {test}: no NYC data at {}", csv.display());
-    None
+    Some(sc)
 }
 
 #[test]

@@ -184,12 +184,12 @@ pub fn build_live_batch(
     let mut file = InstanceFile::new(network, now, reqs, vehs);
     file.dwell_s = dwell_s;
     let mut file = file.with_link_times(link_times_s.map(<[Seconds]>::to_vec));
+    // With the triangle inequality, dropping a plan's pickups never makes its drop-offs later, so the
+    // onboard riders alone need no check.
+    let check_alone = !oracle.triangle_inequality();
     if let Ok(instance) = Instance::new(file.clone(), Arc::clone(&oracle)) {
-        if instance
-            .vehicles()
-            .iter()
-            .all(|v| check_plan(&instance, v.id, &onboard_only(v), Holding::Reassignable).is_ok())
-        {
+        let alone_on_time = |v: &Vehicle| check_plan(&instance, v.id, &onboard_only(v), Holding::Reassignable).is_ok();
+        if !check_alone || instance.vehicles().iter().all(alone_on_time) {
             return Ok(LiveBatch { instance, ids, lateness: Vec::new() });
         }
     }
@@ -216,9 +216,12 @@ pub fn build_live_batch(
         // The plan, and the plan with its pickups dropped: a matcher that may release assigned
         // requests (Alonso-Mora) must be able to keep the onboard riders alone, and without the
         // triangle inequality (zones) that route can be later than the whole plan.
-        let alone = onboard_only(v);
-        let alone_times =
-            check_plan(&relaxed, v.id, &alone, Holding::Reassignable).map(|s| s.times).unwrap_or_default();
+        let alone = if check_alone { onboard_only(v) } else { Vec::new() };
+        let alone_times = if alone.is_empty() {
+            Vec::new()
+        } else {
+            check_plan(&relaxed, v.id, &alone, Holding::Reassignable).map(|s| s.times).unwrap_or_default()
+        };
         for (stop, &t) in v.plan.iter().zip(&schedule.times).chain(alone.iter().zip(&alone_times)) {
             let (q, l) = original[stop.request.index()];
             let limit = if stop.kind == StopKind::Pickup { q } else { l };

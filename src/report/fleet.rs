@@ -9,7 +9,7 @@ use super::figures::{self, LineChart, Style};
 use super::sweep::{Manifest, RUNS_DIR, SWEEP_FORMAT};
 use super::table::{cell, Table};
 use crate::io::write_atomic;
-use crate::study::fleet_curves::{describe, fleet_curves, Curve, Setting, INDICATORS};
+use crate::study::fleet_curves::{describe, fleet_curves, Curve, CurveKey, Setting, INDICATORS};
 use crate::study::paper_claims::fmt_ci;
 use crate::study::paper_stats::{run_issues, Indicator, RunIssue};
 use crate::study::sweep::RunRecord;
@@ -124,7 +124,7 @@ pub fn write_fleet_report(records: &[RunRecord], out: &Path) -> Result<FleetRepo
 
 /// The curves' keys over every setting, sorted: a curve's colour is its key's position, the same in
 /// every figure.
-fn palette(settings: &[Setting]) -> Vec<(usize, String, String, Vec<String>)> {
+fn palette(settings: &[Setting]) -> Vec<CurveKey> {
     let mut keys: Vec<_> = settings.iter().flat_map(|s| s.curves.iter().map(Curve::key)).collect();
     keys.sort();
     keys.dedup();
@@ -181,10 +181,8 @@ fn md_table(s: &Setting) -> Table {
     t
 }
 
-type Key = (usize, String, String, Vec<String>);
-
 /// `ind` against fleet size, one line per curve with its 95 % band (none where every point has one run).
-fn chart(s: &Setting, ind: Indicator, log_y: bool, palette: &[Key]) -> LineChart {
+fn chart(s: &Setting, ind: Indicator, log_y: bool, palette: &[CurveKey]) -> LineChart {
     let mut c = LineChart {
         title: format!("{}: {} (mean ± 95 % CI)", s.name, ind.label()),
         x_label: "fleet size (vehicles)".into(),

@@ -25,7 +25,6 @@ pub struct WallTime {
     pub total_s: f64,
 }
 
-/// Why a run ended.
 /// What a run's request CSV held (`demand.requests_csv`): the file's rows and how many the import
 /// dropped or reordered ([`crate::network::requests_csv`]), kept, and in the loading window.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -46,6 +45,7 @@ pub struct CsvDemand {
     pub in_window: usize,
 }
 
+/// Why a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {

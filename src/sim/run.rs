@@ -21,7 +21,7 @@ use crate::network::{LoadedNetwork, RoadNetwork, TravelTimes};
 use crate::sim::demand::{draw_trips, DemandSpec, Trip};
 use crate::sim::events::{CsvDemand, EndReason, Event, UpdateStatus, WallTime};
 use crate::sim::fleet::{Activity, FleetVehicle};
-use crate::sim::scenario::{OdModel, Placement, Scenario};
+use crate::sim::scenario::{clock_text, OdModel, Placement, Scenario};
 use crate::sim::traffic::{AgentId, Arrival, Millis, Position, Traffic, TrafficMode, Traversal, MS};
 use crate::units::Seconds;
 use crate::Error;
@@ -154,7 +154,9 @@ fn csv_trips(scenario: &Scenario, network: &LoadedNetwork, file: &str) -> Result
         .collect();
     if trips.is_empty() {
         let span = match (import.requests.first(), import.requests.last()) {
-            (Some(a), Some(b)) => format!("its kept requests run from {} to {}", clock(a.time_s), clock(b.time_s)),
+            (Some(a), Some(b)) => {
+                format!("its kept requests run from {} to {}", clock_text(a.time_s), clock_text(b.time_s))
+            }
             _ => "it keeps no request".into(),
         };
         return Err(Error::invalid(
@@ -177,9 +179,13 @@ fn csv_trips(scenario: &Scenario, network: &LoadedNetwork, file: &str) -> Result
     Ok((trips, counts))
 }
 
-/// `HH:MM:SS` of seconds after midnight.
-fn clock(t: Seconds) -> String {
-    format!("{:02}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
+/// Σ weight per origin node, by node index.
+fn origin_weights(weighted: impl Iterator<Item = (NodeId, f64)>) -> BTreeMap<usize, f64> {
+    let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+    for (o, w) in weighted {
+        *by_origin.entry(o.index()).or_default() += w;
+    }
+    by_origin
 }
 
 /// The network the traffic model drives on: capacities scaled by the scenario's factors.
@@ -266,31 +272,24 @@ pub fn simulate(
     let free_flow = Arc::new(network.oracle()?);
     scenario.check_network(net, &free_flow)?;
     // The fleet is placed in proportion to these origin weights (`placement = "demand"`).
+    // Drawn trips: weights from the OD cells; listed or read trips: one per shared trip's origin.
     let mut csv_counts = None;
+    let shared_origins = |trips: &[Trip]| origin_weights(trips.iter().filter(|t| t.shared).map(|t| (t.origin, 1.0)));
     let (trips, origin_weights) = if let Some(file) = &scenario.demand.requests_csv {
         let (trips, counts) = csv_trips(scenario, network, file)?;
         csv_counts = Some(counts);
-        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
-        for t in &trips {
-            *by_origin.entry(t.origin.index()).or_default() += 1.0;
-        }
-        (trips, by_origin)
+        let weights = shared_origins(&trips);
+        (trips, weights)
     } else if scenario.demand.trip_list.is_empty() {
         let spec = demand_spec(scenario, network, &free_flow)?;
         let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
         demand_rng.set_stream(1);
-        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
-        for &(o, _, w) in &spec.cells {
-            *by_origin.entry(o.index()).or_default() += w;
-        }
-        (draw_trips(&spec, &mut demand_rng)?, by_origin)
+        let weights = origin_weights(spec.cells.iter().map(|&(o, _, w)| (o, w)));
+        (draw_trips(&spec, &mut demand_rng)?, weights)
     } else {
         let trips = scenario.explicit_trips()?;
-        let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
-        for t in trips.iter().filter(|t| t.shared) {
-            *by_origin.entry(t.origin.index()).or_default() += 1.0;
-        }
-        (trips, by_origin)
+        let weights = shared_origins(&trips);
+        (trips, weights)
     };
     let background = scenario.traffic.background && scenario.traffic.mode != TrafficMode::Off;
     let shared_trips = trips.iter().filter(|t| t.shared).count();

@@ -311,6 +311,11 @@ fn lexical_clean(path: &Path) -> std::path::PathBuf {
     out.iter().collect()
 }
 
+/// `HH:MM:SS` of seconds after midnight, the inverse of [`clock_seconds`].
+pub fn clock_text(t: Seconds) -> String {
+    format!("{:02}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
+}
+
 /// Seconds after midnight of `HH:MM` or `HH:MM:SS`.
 pub fn clock_seconds(s: &str) -> Option<Seconds> {
     let parts: Vec<&str> = s.split(':').collect();
@@ -730,5 +735,6 @@ mod tests {
         assert_eq!(clock_seconds("07:45:30"), Some(27_930));
         assert_eq!(clock_seconds("7:45"), None);
         assert_eq!(clock_seconds("07:60"), None);
+        assert_eq!(clock_seconds(&clock_text(75_610)), Some(75_610));
     }
 }

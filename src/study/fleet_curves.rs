@@ -79,10 +79,14 @@ impl Curve {
     }
 
     /// The key curves are told apart and ordered by.
-    pub fn key(&self) -> (usize, String, String, Vec<String>) {
+    pub fn key(&self) -> CurveKey {
         (algo_rank(&self.algorithm).0, self.algorithm.clone(), self.label.clone(), self.options.clone())
     }
 }
+
+/// What curves are told apart and ordered by: the algorithm's rank ([`algo_rank`]) and name, the
+/// option set's label, the options.
+pub type CurveKey = (usize, String, String, Vec<String>);
 
 /// One city setting: its scenario (less name, seed, fleet size and matcher) and its curves.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -178,8 +182,7 @@ pub fn fleet_curves(records: &[RunRecord]) -> Vec<Setting> {
 
 /// The curves of one setting's runs.
 fn curves(runs: &[&RunRecord]) -> Vec<Curve> {
-    type Key = (usize, String, String, Vec<String>);
-    let mut by: BTreeMap<Key, BTreeMap<usize, Vec<&RunRecord>>> = BTreeMap::new();
+    let mut by: BTreeMap<CurveKey, BTreeMap<usize, Vec<&RunRecord>>> = BTreeMap::new();
     for r in runs {
         let m = &r.spec.scenario.matcher;
         let key = (algo_rank(&m.algo).0, m.algo.clone(), r.spec.label.clone(), option_list(m));

@@ -4,13 +4,15 @@
 //! decisions every few seconds on a congested city network. Its centre is GMOMatch (Meshkani & Farooq);
 //! around it stand baselines, exact optima and an independent schedule checker.
 //!
-//! The layers, each importing only those before it: [`ids`] and [`units`]; [`network`] (road graphs, the
-//! travel-time oracle, generators, importers); [`model`] (requests, vehicles, stops, batch instances and
-//! solutions); [`routing`] (the one schedule checker, PathCost); [`batch`] (validation of an instance);
-//! then [`matching`] (the matchers),
-//! [`check`] (the independent solution checker), [`generate`] (seeded instance generators), [`study`]
-//! (studies on generated instances, e.g. the TU study) and [`io`].
-//! Algorithms never read files or print.
+//! The layers, each importing only those before it (`tests/layers.rs` checks it): [`ids`] and
+//! [`units`]; [`network`] (road graphs, the travel-time oracle, generators, importers); [`model`]
+//! (requests, vehicles, stops, batch instances and solutions); [`routing`] (the one schedule checker,
+//! PathCost); [`batch`] (validation of an instance, batches from a live state); [`check`] (the
+//! independent solution checker); [`matching`] (the matchers) and [`generate`] (seeded instance
+//! generators); [`sim`] (the rolling-horizon simulation and its event log); [`io`] (files); [`study`]
+//! (the gap, TU, sweep and reproduction studies, as data); [`report`] (their tables, figures and run
+//! folders). Algorithms never print; files are read by the importers of [`network`], the scenario
+//! loader of [`sim`] and [`io`], and written by [`io`] and [`report`].
 //!
 //! ```
 //! use ridematch::generate::{generate_batch, BatchConfig, DemandModel, OdSampler};

@@ -1,7 +1,9 @@
 //! The shared fleet: each vehicle's riders, plan and what it is doing, and its anchor for a batch
-//! (SIMULATION §2). Movement itself belongs to the traffic model; this module decides where to go.
+//! (docs/simulation.md, "Vehicles"). Movement itself belongs to the traffic model; this module decides where to go.
 
+use crate::ids::NodeId;
 use crate::model::StopKind;
+use crate::sim::ids::{LinkId, RequestKey};
 use crate::sim::traffic::{AgentId, Millis, Position, MS};
 use crate::units::Seconds;
 
@@ -13,7 +15,7 @@ pub enum Activity {
     /// Driving to `target` (its next stop's node, or a rebalancing target when the plan is empty).
     Driving {
         /// The node it drives to.
-        target: usize,
+        target: NodeId,
     },
     /// At a pickup's node before the request's earliest departure, until the given time.
     Waiting {
@@ -35,13 +37,13 @@ pub struct FleetVehicle {
     /// Seats.
     pub capacity: u32,
     /// The node it last stood at or is heading through (its position when not on a link).
-    pub node: usize,
-    /// Riders on board (request keys), in pickup order.
-    pub onboard: Vec<u32>,
+    pub node: NodeId,
+    /// Riders on board, in pickup order.
+    pub onboard: Vec<RequestKey>,
     /// Requests assigned and not yet picked up.
-    pub assigned: Vec<u32>,
-    /// The remaining plan `(request key, stop kind)`.
-    pub plan: Vec<(u32, StopKind)>,
+    pub assigned: Vec<RequestKey>,
+    /// The remaining plan `(request, stop kind)`.
+    pub plan: Vec<(RequestKey, StopKind)>,
     /// What it is doing.
     pub activity: Activity,
     /// Bumped whenever a pending timer of the vehicle becomes stale.
@@ -55,7 +57,7 @@ pub fn ceil_s(ms: Millis) -> Seconds {
 
 impl FleetVehicle {
     /// A vehicle standing idle at `node`.
-    pub fn new(agent: AgentId, capacity: u32, node: usize) -> Self {
+    pub fn new(agent: AgentId, capacity: u32, node: NodeId) -> Self {
         FleetVehicle {
             agent,
             capacity,
@@ -74,9 +76,9 @@ impl FleetVehicle {
     }
 
     /// The anchor at `now_ms` given its traffic position: the node where its plan continues and when it
-    /// is there (SIMULATION §2). On a link: the link's end, when it is expected to leave the link; at a
+    /// is there (docs/simulation.md, "Vehicles"). On a link: the link's end, when it is expected to leave the link; at a
     /// node: there, now, or at the end of its dwell.
-    pub fn anchor(&self, position: Position, link_end: impl Fn(usize) -> usize, now_ms: Millis) -> (usize, Seconds) {
+    pub fn anchor(&self, position: Position, link_end: impl Fn(LinkId) -> NodeId, now_ms: Millis) -> (NodeId, Seconds) {
         let now_s = ceil_s(now_ms);
         match (self.activity, position) {
             (Activity::Dwelling { until }, _) => (self.node, ceil_s(until).max(now_s)),

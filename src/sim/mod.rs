@@ -4,11 +4,14 @@
 //! Built in steps; what exists so far:
 //! - [`demand`]: OD slices to a seeded stream of trips (Poisson per cell and slice, a shared share).
 //! - [`traffic`]: vehicles moving link by link under the `queue`, `bpr` or `off` link model, with the
-//!   routing agent's link-time estimates.
+//!   routing agent's link-time estimates, behind the [`TrafficModel`] trait (bring your own:
+//!   [`simulate_with`], docs/simulation.md).
+//! - [`ids`]: the simulator's keys (links, agents, vehicles, requests).
 
 pub mod demand;
 pub mod events;
 pub mod fleet;
+pub mod ids;
 pub mod indicators;
 pub mod run;
 pub mod scenario;
@@ -17,5 +20,10 @@ pub mod traffic;
 
 pub use events::Event;
 pub use indicators::{tables, Summary, Tables};
-pub use run::{scenario_matcher, simulate, Observer, Quiet};
+pub use demand::Trip;
+pub use ids::{AgentId, LinkId, RequestKey, VehicleKey};
+pub use run::{
+    scenario_demand, scenario_matcher, scenario_traffic, simulate, simulate_with, Demand, Observer, Quiet,
+};
 pub use scenario::Scenario;
+pub use traffic::{Arrival, Millis, Position, TrafficModel, Traversal, MS};

@@ -1,4 +1,4 @@
-//! The rolling-horizon loop (SIMULATION §1): requests revealed over time, a batch and a matcher call
+//! The rolling-horizon loop (docs/simulation.md): requests revealed over time, a batch and a matcher call
 //! every Δ seconds, vehicles moving between updates. It reads like the timeline:
 //!
 //! 1. at each request time a shared request is revealed (its direct time frozen under the estimates in
@@ -12,17 +12,21 @@
 //! The run ends at the first update when every request is served or expired, every shared vehicle is
 //! empty and every private vehicle has arrived, or at the time cap. Everything is logged as
 //! [`Event`]s; the indicators come from the log.
+//!
+//! [`simulate`] runs a scenario as its file says; [`simulate_with`] takes the trips and the traffic
+//! model from the caller (any [`TrafficModel`]).
 
 use crate::batch::{build_live_batch, LiveRequest, LiveVehicle};
 use crate::generate::{DemandModel, Gravity, OdSampler};
 use crate::matching::{Budget, Matcher, Settings, StatusQuo};
-use crate::model::{Instance, NodeId, Solution, StopKind};
+use crate::model::{Instance, NodeId, Solution, Stop, StopKind};
 use crate::network::{LoadedNetwork, RoadNetwork, TravelTimes};
 use crate::sim::demand::{draw_trips, DemandSpec, Trip};
 use crate::sim::events::{CsvDemand, EndReason, Event, UpdateStatus, WallTime};
 use crate::sim::fleet::{Activity, FleetVehicle};
+use crate::sim::ids::{LinkId, RequestKey, VehicleKey};
 use crate::sim::scenario::{clock_text, OdModel, Placement, Scenario};
-use crate::sim::traffic::{AgentId, Arrival, Millis, Position, Traffic, TrafficMode, Traversal, MS};
+use crate::sim::traffic::{AgentId, Arrival, Millis, Position, TrafficMode, TrafficModel, Traversal, MS};
 use crate::units::Seconds;
 use crate::Error;
 use rand::distributions::{Distribution, WeightedIndex};
@@ -179,17 +183,80 @@ fn csv_trips(scenario: &Scenario, network: &LoadedNetwork, file: &str) -> Result
     Ok((trips, counts))
 }
 
-/// Σ weight per origin node, by node index.
-fn origin_weights(weighted: impl Iterator<Item = (NodeId, f64)>) -> BTreeMap<usize, f64> {
-    let mut by_origin: BTreeMap<usize, f64> = BTreeMap::new();
+/// Σ weight per origin node.
+fn origin_weights(weighted: impl Iterator<Item = (NodeId, f64)>) -> BTreeMap<NodeId, f64> {
+    let mut by_origin: BTreeMap<NodeId, f64> = BTreeMap::new();
     for (o, w) in weighted {
-        *by_origin.entry(o.index()).or_default() += w;
+        *by_origin.entry(o).or_default() += w;
     }
     by_origin
 }
 
-/// The network the traffic model drives on: capacities scaled by the scenario's factors.
-fn traffic_network(net: &RoadNetwork, scenario: &Scenario) -> Traffic {
+/// The trips of a run, with what the fleet placement and the log need to know of them.
+#[derive(Clone, Debug, Default)]
+pub struct Demand {
+    /// Every trip, shared and private; trip `i` has id `i`.
+    pub trips: Vec<Trip>,
+    /// The weight of each origin node for `fleet.placement = "demand"` (the OD cells' weights for drawn
+    /// trips, one per shared trip otherwise).
+    pub origin_weights: BTreeMap<NodeId, f64>,
+    /// What the import of `demand.requests_csv` counted, for the log.
+    pub csv: Option<CsvDemand>,
+}
+
+impl Demand {
+    /// The given trips (ids `0, 1, …` in order), the fleet placed by their shared origins.
+    pub fn from_trips(trips: Vec<Trip>) -> Self {
+        let origin_weights = origin_weights(trips.iter().filter(|t| t.shared).map(|t| (t.origin, 1.0)));
+        Demand { trips, origin_weights, csv: None }
+    }
+
+    /// Checks the trips against `net`: ids in order, nodes of the network, positive weights.
+    fn check(&self, net: &RoadNetwork) -> Result<(), Error> {
+        for (i, t) in self.trips.iter().enumerate() {
+            let field = || format!("trips[{i}]");
+            if t.id as usize != i {
+                return Err(Error::invalid(field(), format!("id {} where {i} was expected (ids run 0, 1, …)", t.id)));
+            }
+            if let Some(n) = [t.origin, t.destination].into_iter().find(|&n| !net.contains(n)) {
+                return Err(Error::invalid(field(), format!("{n} is not a node of network '{}'", net.name())));
+            }
+        }
+        if let Some((n, w)) = self.origin_weights.iter().find(|(n, w)| !net.contains(**n) || !(**w >= 0.0)) {
+            return Err(Error::invalid("origin_weights", format!("{n} with weight {w}")));
+        }
+        Ok(())
+    }
+}
+
+/// The trips `scenario` describes on `network`: read from `demand.requests_csv`, listed in
+/// `[[demand.trip]]`, or drawn from its OD model with its seed. `free_flow` is the network's free-flow
+/// oracle.
+///
+/// # Errors
+/// A demand that cannot be drawn or read on the network (see [`demand_spec`]).
+pub fn scenario_demand(
+    scenario: &Scenario,
+    network: &LoadedNetwork,
+    free_flow: &TravelTimes,
+) -> Result<Demand, Error> {
+    if let Some(file) = &scenario.demand.requests_csv {
+        let (trips, counts) = csv_trips(scenario, network, file)?;
+        Ok(Demand { csv: Some(counts), ..Demand::from_trips(trips) })
+    } else if scenario.demand.trip_list.is_empty() {
+        let spec = demand_spec(scenario, network, free_flow)?;
+        let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+        demand_rng.set_stream(1);
+        let weights = origin_weights(spec.cells.iter().map(|&(o, _, w)| (o, w)));
+        Ok(Demand { trips: draw_trips(&spec, &mut demand_rng)?, origin_weights: weights, csv: None })
+    } else {
+        Ok(Demand::from_trips(scenario.explicit_trips()?))
+    }
+}
+
+/// The traffic model a scenario names (`traffic.mode` and its parameters) on `net`, capacities scaled
+/// by the scenario's factors.
+pub fn scenario_traffic(net: &RoadNetwork, scenario: &Scenario) -> Box<dyn TrafficModel> {
     let t = &scenario.traffic;
     let mut scaled = net.clone();
     scaled.scale_capacities(t.flow_capacity_factor);
@@ -197,23 +264,24 @@ fn traffic_network(net: &RoadNetwork, scenario: &Scenario) -> Traffic {
     // Flow scaling keeps the lanes (so the storage) unchanged; storage scales on its own.
     queue.lane_capacity_vph *= t.flow_capacity_factor;
     queue.vehicle_length_m /= t.storage_capacity_factor;
-    Traffic::new(&scaled, t.mode, queue, t.bpr)
+    crate::sim::traffic::model(&scaled, t.mode, queue, t.bpr)
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Timer {
     /// A shared request is revealed.
-    Reveal(u32),
-    /// A private vehicle departs.
+    Reveal(RequestKey),
+    /// A private vehicle departs (its trip id).
     Private(u32),
     /// A vehicle's wait or dwell ends (valid while its generation is the one given).
-    Ready(u32, u64),
+    Ready(VehicleKey, u64),
 }
 
 /// Who a traffic agent is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Who {
-    Vehicle(u32),
+    Vehicle(VehicleKey),
+    /// A private vehicle, by its trip id.
     Private(u32),
 }
 
@@ -241,21 +309,25 @@ struct SimRequest {
 struct Sim<'a> {
     scenario: &'a Scenario,
     net: &'a RoadNetwork,
-    traffic: Traffic,
+    traffic: &'a mut dyn TrafficModel,
     oracle: Arc<TravelTimes>,
     trips: Vec<Trip>,
-    requests: BTreeMap<u32, SimRequest>,
+    requests: BTreeMap<RequestKey, SimRequest>,
     fleet: Vec<FleetVehicle>,
+    /// Who each traffic agent is, by agent id.
     who: Vec<Who>,
     timers: BinaryHeap<Reverse<(Millis, u64, Timer)>>,
     seq: u64,
     events: Vec<Event>,
+    /// `link` events marked `forced` so far: the run's gridlock moves.
+    forced_links: u64,
     revealed_since_update: usize,
     private_pending: usize,
     wall: WallTime,
 }
 
-/// Runs `scenario` on `network` with `matcher` and returns the event log.
+/// Runs `scenario` on `network` with `matcher` and returns the event log: the scenario's trips
+/// ([`scenario_demand`]) under its traffic model ([`scenario_traffic`]), by [`simulate_with`].
 ///
 /// # Errors
 /// A scenario whose demand cannot be drawn on the network; an observer's error; an internal error (a
@@ -268,37 +340,56 @@ pub fn simulate(
     observer: &mut dyn Observer,
 ) -> Result<Vec<Event>, Error> {
     let started = Instant::now();
-    let net = &network.network;
     let free_flow = Arc::new(network.oracle()?);
-    scenario.check_network(net, &free_flow)?;
-    // The fleet is placed in proportion to these origin weights (`placement = "demand"`).
-    // Drawn trips: weights from the OD cells; listed or read trips: one per shared trip's origin.
-    let mut csv_counts = None;
-    let shared_origins = |trips: &[Trip]| origin_weights(trips.iter().filter(|t| t.shared).map(|t| (t.origin, 1.0)));
-    let (trips, origin_weights) = if let Some(file) = &scenario.demand.requests_csv {
-        let (trips, counts) = csv_trips(scenario, network, file)?;
-        csv_counts = Some(counts);
-        let weights = shared_origins(&trips);
-        (trips, weights)
-    } else if scenario.demand.trip_list.is_empty() {
-        let spec = demand_spec(scenario, network, &free_flow)?;
-        let mut demand_rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-        demand_rng.set_stream(1);
-        let weights = origin_weights(spec.cells.iter().map(|&(o, _, w)| (o, w)));
-        (draw_trips(&spec, &mut demand_rng)?, weights)
-    } else {
-        let trips = scenario.explicit_trips()?;
-        let weights = shared_origins(&trips);
-        (trips, weights)
-    };
+    scenario.check_network(&network.network, &free_flow)?;
+    let demand = scenario_demand(scenario, network, &free_flow)?;
+    let mut traffic = scenario_traffic(&network.network, scenario);
+    run(scenario, &network.network, free_flow, &demand, traffic.as_mut(), matcher, observer, started)
+}
+
+/// Runs `scenario` on `network` with the given trips and traffic model (fresh: no agent yet, at time
+/// 0), and returns the event log. The scenario gives everything else: the fleet, the updates, the
+/// windows, the end; its `demand` and `traffic` sections are not read (the log's `start` event still
+/// names its `traffic.mode`, and private trips drive only when `traffic.background` is on and the mode
+/// is not `off`).
+///
+/// # Errors
+/// As [`simulate`]; also trips that do not fit the network, and the traffic model's errors.
+pub fn simulate_with(
+    scenario: &Scenario,
+    network: &LoadedNetwork,
+    demand: &Demand,
+    traffic: &mut dyn TrafficModel,
+    matcher: &dyn Matcher,
+    observer: &mut dyn Observer,
+) -> Result<Vec<Event>, Error> {
+    let started = Instant::now();
+    let free_flow = Arc::new(network.oracle()?);
+    scenario.check_network(&network.network, &free_flow)?;
+    run(scenario, &network.network, free_flow, demand, traffic, matcher, observer, started)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run(
+    scenario: &Scenario,
+    net: &RoadNetwork,
+    free_flow: Arc<TravelTimes>,
+    demand: &Demand,
+    traffic: &mut dyn TrafficModel,
+    matcher: &dyn Matcher,
+    observer: &mut dyn Observer,
+    started: Instant,
+) -> Result<Vec<Event>, Error> {
+    demand.check(net)?;
+    let trips = demand.trips.clone();
     let background = scenario.traffic.background && scenario.traffic.mode != TrafficMode::Off;
     let shared_trips = trips.iter().filter(|t| t.shared).count();
     let private_trips = if background { trips.len() - shared_trips } else { 0 };
     let mut sim = Sim {
         scenario,
         net,
-        traffic: traffic_network(net, scenario),
-        oracle: Arc::clone(&free_flow),
+        traffic,
+        oracle: free_flow,
         trips,
         requests: BTreeMap::new(),
         fleet: Vec::new(),
@@ -306,6 +397,7 @@ pub fn simulate(
         timers: BinaryHeap::new(),
         seq: 0,
         events: Vec::new(),
+        forced_links: 0,
         revealed_since_update: 0,
         private_pending: private_trips,
         wall: WallTime::default(),
@@ -320,13 +412,13 @@ pub fn simulate(
         traffic: scenario.traffic.mode,
         shared_trips,
         private_trips,
-        requests_csv: csv_counts,
+        requests_csv: demand.csv.clone(),
     });
-    sim.place_fleet(origin_weights)?;
+    sim.place_fleet(&demand.origin_weights)?;
     for i in 0..sim.trips.len() {
         let t = sim.trips[i];
         if t.shared {
-            sim.timer(t.time * MS, Timer::Reveal(t.id));
+            sim.timer(t.time * MS, Timer::Reveal(RequestKey(t.id)));
         } else if background {
             sim.timer(t.time * MS, Timer::Private(t.id));
         }
@@ -350,10 +442,11 @@ pub fn simulate(
         }
     };
     let end_ms = sim.traffic.now();
-    sim.log_traversals();
+    sim.log_traversals()?;
     sim.log_partial_traversals(end_ms);
     sim.wall.total_s = started.elapsed().as_secs_f64();
-    let gridlock_moves = sim.traffic.gridlock_moves();
+    // Counted from the marks, so that the count and the log agree.
+    let gridlock_moves = sim.forced_links;
     sim.events.push(Event::End { t_ms: end_ms, reason, gridlock_moves, updates: k, wall: sim.wall });
     Ok(sim.events)
 }
@@ -367,28 +460,41 @@ impl Sim<'_> {
     /// Places the fleet: at `fleet.nodes` when given, else drawn (seeded) in proportion to
     /// `origin_weights` (`placement = "demand"`; uniform over the through nodes when no trip is shared)
     /// or uniformly over the through nodes.
-    fn place_fleet(&mut self, origin_weights: BTreeMap<usize, f64>) -> Result<(), Error> {
+    fn place_fleet(&mut self, origin_weights: &BTreeMap<NodeId, f64>) -> Result<(), Error> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.scenario.seed);
         rng.set_stream(2);
-        let uniform = || self.net.nodes().filter(|(_, n)| n.through).map(|(i, _)| (i.index(), 1.0)).unzip();
-        let (nodes, weights): (Vec<usize>, Vec<f64>) = match self.scenario.fleet.placement {
-            Placement::Demand if !origin_weights.is_empty() => origin_weights.into_iter().unzip(),
+        let uniform = || self.net.nodes().filter(|(_, n)| n.through).map(|(i, _)| (i, 1.0)).unzip();
+        let (nodes, weights): (Vec<NodeId>, Vec<f64>) = match self.scenario.fleet.placement {
+            Placement::Demand if !origin_weights.is_empty() => origin_weights.iter().map(|(&n, &w)| (n, w)).unzip(),
             Placement::Demand | Placement::Uniform => uniform(),
         };
-        let starts: Vec<usize> = if self.scenario.fleet.nodes.is_empty() {
+        let starts: Vec<NodeId> = if self.scenario.fleet.nodes.is_empty() {
             let pick = WeightedIndex::new(&weights)
                 .map_err(|e| Error::invalid("fleet.placement", format!("no node to place the fleet on ({e})")))?;
             (0..self.scenario.fleet.size).map(|_| nodes[pick.sample(&mut rng)]).collect()
         } else {
-            self.scenario.fleet.nodes.iter().map(|&n| n as usize).collect()
+            self.scenario.fleet.nodes.iter().map(|&n| NodeId(n)).collect()
         };
         for (v, node) in starts.into_iter().enumerate() {
-            let agent = self.traffic.add_agent(node);
-            self.who.push(Who::Vehicle(v as u32));
+            let v = VehicleKey(v as u32);
+            let agent = self.add_agent(node, Who::Vehicle(v))?;
             self.fleet.push(FleetVehicle::new(agent, self.scenario.fleet.capacity, node));
-            self.events.push(Event::Place { vehicle: v as u32, node: node as u32 });
+            self.events.push(Event::Place { vehicle: v.0, node: node.0 });
         }
         Ok(())
+    }
+
+    /// A new traffic agent at `node`, who it is recorded.
+    fn add_agent(&mut self, node: NodeId, who: Who) -> Result<AgentId, Error> {
+        let agent = self.traffic.add_agent(node)?;
+        if agent.index() != self.who.len() {
+            return Err(Error::internal(
+                "traffic",
+                format!("the model numbered a new agent {} where {} was due", agent.0, self.who.len()),
+            ));
+        }
+        self.who.push(who);
+        Ok(agent)
     }
 
     /// Moves everything up to `until`: traffic events, arrivals, timers, in time order.
@@ -397,13 +503,13 @@ impl Sim<'_> {
             let next_timer = self.timers.peek().map(|Reverse((t, _, _))| *t).filter(|&t| t <= until);
             let stop = next_timer.unwrap_or(until);
             let moved = Instant::now();
-            let arrival = self.traffic.advance(stop);
+            let arrival = self.traffic.advance(stop)?;
             self.wall.traffic_s += moved.elapsed().as_secs_f64();
             if let Some(a) = arrival {
                 self.on_arrival(a)?;
                 continue;
             }
-            self.log_traversals();
+            self.log_traversals()?;
             match next_timer {
                 Some(_) => {
                     let Some(Reverse((t, _, timer))) = self.timers.pop() else { unreachable!("peeked") };
@@ -414,39 +520,44 @@ impl Sim<'_> {
         }
     }
 
-    fn log_traversals(&mut self) {
+    fn log_traversals(&mut self) -> Result<(), Error> {
         for tr in self.traffic.drain_traversals() {
-            let metres = self.net.link(tr.link).length_m as f64;
+            if tr.link.index() >= self.net.link_count() || tr.agent.index() >= self.who.len() {
+                return Err(Error::internal("traffic", format!("a traversal of an unknown {} or {}", tr.link, tr.agent)));
+            }
+            let metres = self.net.link(tr.link.index()).length_m as f64;
             self.log_link(tr, metres, false);
         }
+        Ok(())
     }
 
     /// Vehicles on a link when the run ends: the share of the link covered, by free-flow progress.
     fn log_partial_traversals(&mut self, end_ms: Millis) {
         for i in 0..self.who.len() {
             let agent = AgentId(i as u32);
-            if let Position::OnLink { link, entered, earliest_exit } = self.traffic.position(agent) {
+            if let Position::OnLink { link, entered, earliest_exit, forced } = self.traffic.position(agent) {
                 let share = if earliest_exit > entered {
                     ((end_ms - entered) as f64 / (earliest_exit - entered) as f64).clamp(0.0, 1.0)
                 } else {
                     1.0
                 };
-                let metres = self.net.link(link).length_m as f64 * share;
-                self.log_link(Traversal { agent, link, entered, exited: end_ms, forced: false }, metres, true);
+                let metres = self.net.link(link.index()).length_m as f64 * share;
+                self.log_link(Traversal { agent, link, entered, exited: end_ms, forced }, metres, true);
             }
         }
     }
 
     /// A traversal as a `link` event: `metres` driven on it, `partial` when the run ended on it.
     fn log_link(&mut self, tr: Traversal, metres: f64, partial: bool) {
-        let (vehicle, trip) = match self.who[tr.agent.0 as usize] {
-            Who::Vehicle(v) => (Some(v), None),
+        let (vehicle, trip) = match self.who[tr.agent.index()] {
+            Who::Vehicle(v) => (Some(v.0), None),
             Who::Private(p) => (None, Some(p)),
         };
+        self.forced_links += u64::from(tr.forced);
         self.events.push(Event::Link {
             t_ms: tr.exited,
             entered_ms: tr.entered,
-            link: tr.link as u32,
+            link: tr.link.0,
             vehicle,
             trip,
             metres,
@@ -458,9 +569,9 @@ impl Sim<'_> {
     fn on_timer(&mut self, t: Millis, timer: Timer) -> Result<(), Error> {
         match timer {
             Timer::Reveal(id) => {
-                let trip = self.trips[id as usize];
+                let trip = self.trips[id.index()];
                 let direct_s = self.oracle.tt(trip.origin, trip.destination).ok_or_else(|| {
-                    Error::internal("simulation", format!("trip {id}: destination unreachable from origin"))
+                    Error::internal("simulation", format!("trip {}: destination unreachable from origin", id.0))
                 })?;
                 let f = (self.scenario.flexibility_min * 60.0).round() as Seconds;
                 let r = SimRequest {
@@ -473,7 +584,7 @@ impl Sim<'_> {
                 };
                 self.events.push(Event::Reveal {
                     t: trip.time,
-                    request: id,
+                    request: id.0,
                     origin: trip.origin.0,
                     destination: trip.destination.0,
                     pax: r.pax,
@@ -486,15 +597,14 @@ impl Sim<'_> {
             }
             Timer::Private(id) => {
                 let trip = self.trips[id as usize];
-                let path = self.path(trip.origin.index(), trip.destination.index())?;
-                let agent = self.traffic.add_agent(trip.origin.index());
-                self.who.push(Who::Private(id));
-                self.traffic.depart(agent, t, path);
+                let path = self.path(trip.origin, trip.destination)?;
+                let agent = self.add_agent(trip.origin, Who::Private(id))?;
+                self.traffic.depart(agent, t, path)?;
                 self.events.push(Event::Depart { t_ms: t, trip: id });
             }
             Timer::Ready(v, generation) => {
-                if self.fleet[v as usize].generation == generation {
-                    self.fleet[v as usize].activity = Activity::Idle;
+                if self.fleet[v.index()].generation == generation {
+                    self.fleet[v.index()].activity = Activity::Idle;
                     self.proceed(v, t)?;
                 }
             }
@@ -503,15 +613,15 @@ impl Sim<'_> {
     }
 
     fn on_arrival(&mut self, a: Arrival) -> Result<(), Error> {
-        match self.who[a.agent.0 as usize] {
+        match self.who[a.agent.index()] {
             Who::Private(trip) => {
-                self.log_traversals();
+                self.log_traversals()?;
                 self.events.push(Event::Arrive { t_ms: a.time, trip });
                 self.private_pending -= 1;
             }
             Who::Vehicle(v) => {
-                self.log_traversals();
-                let veh = &mut self.fleet[v as usize];
+                self.log_traversals()?;
+                let veh = &mut self.fleet[v.index()];
                 veh.node = a.node;
                 veh.activity = Activity::Idle;
                 self.proceed(v, a.time)?;
@@ -520,33 +630,35 @@ impl Sim<'_> {
         Ok(())
     }
 
-    fn stop_node(&self, (key, kind): (u32, StopKind)) -> usize {
+    fn stop_node(&self, (key, kind): (RequestKey, StopKind)) -> NodeId {
         let t = &self.requests[&key].trip;
         match kind {
-            StopKind::Pickup => t.origin.index(),
-            StopKind::Dropoff => t.destination.index(),
+            StopKind::Pickup => t.origin,
+            StopKind::Dropoff => t.destination,
         }
     }
 
-    fn path(&self, from: usize, to: usize) -> Result<Vec<usize>, Error> {
-        self.oracle
-            .path(NodeId(from as u32), NodeId(to as u32))
-            .ok_or_else(|| Error::internal("simulation", format!("no path from node {from} to node {to}")))
+    fn path(&self, from: NodeId, to: NodeId) -> Result<Vec<LinkId>, Error> {
+        let path = self
+            .oracle
+            .path(from, to)
+            .ok_or_else(|| Error::internal("simulation", format!("no path from {from} to {to}")))?;
+        Ok(path.into_iter().map(LinkId::of).collect())
     }
 
     /// An idle vehicle at its node at `now`: serves the stops there, then waits, dwells or drives on.
-    fn proceed(&mut self, v: u32, now: Millis) -> Result<(), Error> {
+    fn proceed(&mut self, v: VehicleKey, now: Millis) -> Result<(), Error> {
         let dwell = self.scenario.dwell_s * MS;
         loop {
-            let veh = &self.fleet[v as usize];
+            let veh = &self.fleet[v.index()];
             debug_assert_eq!(veh.activity, Activity::Idle);
             let Some(&stop) = veh.plan.first() else { return Ok(()) };
             let node = self.stop_node(stop);
             if node != veh.node {
                 let path = self.path(veh.node, node)?;
-                let veh = &mut self.fleet[v as usize];
+                let veh = &mut self.fleet[v.index()];
                 veh.activity = Activity::Driving { target: node };
-                self.traffic.depart(veh.agent, now, path);
+                self.traffic.depart(veh.agent, now, path)?;
                 return Ok(());
             }
             let (key, kind) = stop;
@@ -558,7 +670,7 @@ impl Sim<'_> {
             }
             let load: u32 = veh.onboard.iter().map(|k| self.requests[k].pax).sum::<u32>() + r.pax;
             let r = self.requests.get_mut(&key).expect("a planned request is known");
-            let veh = &mut self.fleet[v as usize];
+            let veh = &mut self.fleet[v.index()];
             veh.plan.remove(0);
             match kind {
                 StopKind::Pickup => {
@@ -568,13 +680,13 @@ impl Sim<'_> {
                     veh.assigned.retain(|&k| k != key);
                     veh.onboard.push(key);
                     let direct_now_s = self.oracle.tt(origin, destination).unwrap_or(direct_s);
-                    self.events.push(Event::Pickup { t_ms: now, request: key, vehicle: v, direct_now_s });
+                    self.events.push(Event::Pickup { t_ms: now, request: key.0, vehicle: v.0, direct_now_s });
                 }
                 StopKind::Dropoff => {
                     debug_assert_eq!(r.status, Status::Onboard);
                     r.status = Status::Served;
                     veh.onboard.retain(|&k| k != key);
-                    self.events.push(Event::Dropoff { t_ms: now, request: key, vehicle: v });
+                    self.events.push(Event::Dropoff { t_ms: now, request: key.0, vehicle: v.0 });
                 }
             }
             if dwell > 0 {
@@ -583,8 +695,8 @@ impl Sim<'_> {
         }
     }
 
-    fn ready_at(&mut self, v: u32, at: Millis, activity: impl Fn(Millis) -> Activity) -> Result<(), Error> {
-        let veh = &mut self.fleet[v as usize];
+    fn ready_at(&mut self, v: VehicleKey, at: Millis, activity: impl Fn(Millis) -> Activity) -> Result<(), Error> {
+        let veh = &mut self.fleet[v.index()];
         veh.generation += 1;
         veh.activity = activity(at);
         let generation = veh.generation;
@@ -613,7 +725,7 @@ impl Sim<'_> {
             if r.status == Status::Open && t_k > r.latest_departure {
                 r.status = Status::Expired;
                 expired += 1;
-                self.events.push(Event::Expire { t: t_k, request: key });
+                self.events.push(Event::Expire { t: t_k, request: key.0 });
             }
         }
         let rebuilt = Instant::now();
@@ -639,8 +751,14 @@ impl Sim<'_> {
             0 => self.scenario.update_interval_s,
             w => w,
         };
-        let times = self.traffic.estimates(window * MS);
-        if self.traffic.mode() != TrafficMode::Off {
+        let times = self.traffic.estimates(window * MS)?;
+        if times.len() != self.net.link_count() {
+            return Err(Error::internal(
+                "traffic",
+                format!("{} link-time estimates for {} links", times.len(), self.net.link_count()),
+            ));
+        }
+        if !self.traffic.is_free_flow() {
             self.oracle = Arc::new(TravelTimes::build(self.net, &times)?);
         }
         Ok(times)
@@ -652,7 +770,7 @@ impl Sim<'_> {
             .iter()
             .filter(|(_, r)| matches!(r.status, Status::Open | Status::Assigned | Status::Onboard))
             .map(|(&key, r)| LiveRequest {
-                key,
+                key: key.0,
                 origin: r.trip.origin,
                 destination: r.trip.destination,
                 request_time: r.trip.time,
@@ -669,15 +787,15 @@ impl Sim<'_> {
             .enumerate()
             .map(|(i, v)| {
                 let (anchor, anchor_time) =
-                    v.anchor(self.traffic.position(v.agent), |l| self.net.link_ends(l).1.index(), now_ms);
+                    v.anchor(self.traffic.position(v.agent), |l| self.net.link_ends(l.index()).1, now_ms);
                 LiveVehicle {
                     key: i as u32,
                     capacity: v.capacity,
-                    anchor: NodeId(anchor as u32),
+                    anchor,
                     anchor_time,
-                    onboard: v.onboard.clone(),
-                    assigned: v.assigned.clone(),
-                    plan: v.plan.clone(),
+                    onboard: v.onboard.iter().map(|k| k.0).collect(),
+                    assigned: v.assigned.iter().map(|k| k.0).collect(),
+                    plan: v.plan.iter().map(|&(k, kind)| (k.0, kind)).collect(),
                 }
             })
             .collect();
@@ -701,7 +819,7 @@ impl Sim<'_> {
             &vehicles,
             Arc::clone(&self.oracle),
             // The estimates the oracle was built from, so that a dumped batch re-checks with them.
-            (self.traffic.mode() != TrafficMode::Off).then_some(link_times),
+            (!self.traffic.is_free_flow()).then_some(link_times),
         )
         .map_err(|e| Error::internal(format!("simulation update at {t_k} s"), e.to_string()))?;
         for l in &live.lateness {
@@ -729,11 +847,11 @@ impl Sim<'_> {
         };
         observer.batch(k, &live.instance, &solution)?;
         // The plans, back in the simulator's keys.
-        let mut plans: Vec<Vec<(u32, StopKind)>> = vec![Vec::new(); self.fleet.len()];
+        let mut plans: Vec<Vec<(RequestKey, StopKind)>> = vec![Vec::new(); self.fleet.len()];
         for sv in &solution.vehicles {
-            let stops: Vec<_> =
-                sv.stops.iter().map(|s| crate::model::Stop { request: s.request, kind: s.kind }).collect();
-            plans[live.ids.vehicle_key(sv.id) as usize] = live.ids.plan_keys(&stops);
+            let stops: Vec<_> = sv.stops.iter().map(|s| Stop { request: s.request, kind: s.kind }).collect();
+            plans[live.ids.vehicle_key(sv.id) as usize] =
+                live.ids.plan_keys(&stops).into_iter().map(|(k, kind)| (RequestKey(k), kind)).collect();
         }
         let mut assigned = 0;
         for (v, plan) in plans.into_iter().enumerate() {
@@ -748,7 +866,7 @@ impl Sim<'_> {
                 if r.status == Status::Open || !veh.assigned.contains(&key) {
                     r.status = Status::Assigned;
                     assigned += 1;
-                    self.events.push(Event::Assign { t: t_k, request: key, vehicle: v as u32 });
+                    self.events.push(Event::Assign { t: t_k, request: key.0, vehicle: v as u32 });
                 }
             }
             veh.assigned = held;
@@ -762,14 +880,14 @@ impl Sim<'_> {
             }
         }
         for (vid, node) in rebalancing {
-            let v = live.ids.vehicle_key(vid);
-            let veh = &self.fleet[v as usize];
-            if veh.plan.is_empty() && veh.is_empty() && veh.activity == Activity::Idle && veh.node != node.index() {
-                self.events.push(Event::Rebalance { t: t_k, vehicle: v, node: node.0 });
-                let path = self.path(veh.node, node.index())?;
-                let veh = &mut self.fleet[v as usize];
-                veh.activity = Activity::Driving { target: node.index() };
-                self.traffic.depart(veh.agent, t_k * MS, path);
+            let v = VehicleKey(live.ids.vehicle_key(vid));
+            let veh = &self.fleet[v.index()];
+            if veh.plan.is_empty() && veh.is_empty() && veh.activity == Activity::Idle && veh.node != node {
+                self.events.push(Event::Rebalance { t: t_k, vehicle: v.0, node: node.0 });
+                let path = self.path(veh.node, node)?;
+                let veh = &mut self.fleet[v.index()];
+                veh.activity = Activity::Driving { target: node };
+                self.traffic.depart(veh.agent, t_k * MS, path)?;
             }
         }
         Ok((assigned, solution.timing.cost_s, solution.timing.solution_s, status))
@@ -781,20 +899,20 @@ impl Sim<'_> {
         for v in 0..self.fleet.len() {
             let veh = &self.fleet[v];
             match veh.activity {
-                Activity::Idle => self.proceed(v as u32, now)?,
+                Activity::Idle => self.proceed(VehicleKey(v as u32), now)?,
                 Activity::Driving { target } => {
                     let next = veh.plan.first().map(|&s| self.stop_node(s));
                     // A rebalancing drive gives way to a plan; a drive to a stop follows the plan's first stop.
                     let goal = next.unwrap_or(target);
                     let position = self.traffic.position(veh.agent);
                     let from = match position {
-                        Position::OnLink { link, .. } => self.net.link_ends(link).1.index(),
+                        Position::OnLink { link, .. } => self.net.link_ends(link.index()).1,
                         Position::Departing { node, .. } | Position::AtNode(node) => node,
                     };
                     let rest = self.path(from, goal)?;
                     let veh = &mut self.fleet[v];
                     veh.activity = Activity::Driving { target: goal };
-                    self.traffic.reroute(veh.agent, rest);
+                    self.traffic.reroute(veh.agent, rest)?;
                 }
                 Activity::Waiting { .. } | Activity::Dwelling { .. } => {}
             }

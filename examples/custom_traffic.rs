@@ -49,8 +49,10 @@ struct Agent {
 impl ConstantSpeed {
     /// The model on `net` with every link `factor` times slower than free flow (`factor > 0`).
     pub fn new(net: &RoadNetwork, factor: f64) -> Self {
-        let links =
-            net.links().map(|(_, a, b, l)| (a, b, (l.free_flow_s as f64 * factor * MS as f64).round() as Millis)).collect();
+        let links = net
+            .links()
+            .map(|(_, a, b, l)| (a, b, (l.free_flow_s as f64 * factor * MS as f64).round() as Millis))
+            .collect();
         ConstantSpeed {
             links,
             nodes: net.node_count(),

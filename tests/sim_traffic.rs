@@ -199,3 +199,29 @@ fn the_same_inputs_give_the_same_movements() {
     assert_eq!(a1.len(), 400, "everyone arrives");
     assert_eq!((a1, t1, g1), go());
 }
+
+/// The gridlock rule at a departure: the move marks the traversal of the link the agent was pushed
+/// onto (while it is on it, its position says so), one traversal per move.
+#[test]
+fn a_departure_moved_by_the_gridlock_rule_marks_its_traversal_forced() {
+    // Link 0 stores one vehicle and takes 100 s at 1,800 veh/h (exits 2 s apart).
+    let net = line(&[(7, 100, 1800.0)]);
+    let mut t = QueueModel::new(&net, queue(10.0));
+    let (a, b) = (agent(&mut t, 0), agent(&mut t, 0));
+    t.depart(a, 0, links(&[0])).unwrap();
+    t.depart(b, 0, links(&[0])).unwrap();
+    // b finds link 0 full at 0 s and is pushed onto it at 10 s; behind a (out at 100 s) it leaves at
+    // its free-flow exit, 110 s.
+    assert_eq!(t.advance(50 * MS).unwrap(), None);
+    assert!(
+        matches!(t.position(b), Position::OnLink { link: LinkId(0), entered: 10_000, forced: true, .. }),
+        "{:?}",
+        t.position(b)
+    );
+    assert!(matches!(t.position(a), Position::OnLink { forced: false, .. }));
+    assert_eq!(arrival_times(&run(&mut t)), vec![(0, 100), (1, 110)]);
+    assert_eq!(t.gridlock_moves(), 1);
+    let forced: Vec<_> =
+        t.drain_traversals().into_iter().filter(|x| x.forced).map(|x| (x.agent, x.link, x.entered / MS)).collect();
+    assert_eq!(forced, vec![(b, LinkId(0), 10)]);
+}

@@ -18,12 +18,10 @@ pub mod scenario;
 pub mod toml_file;
 pub mod traffic;
 
-pub use events::Event;
-pub use indicators::{tables, Summary, Tables};
 pub use demand::Trip;
+pub use events::Event;
 pub use ids::{AgentId, LinkId, RequestKey, VehicleKey};
-pub use run::{
-    scenario_demand, scenario_matcher, scenario_traffic, simulate, simulate_with, Demand, Observer, Quiet,
-};
+pub use indicators::{tables, Summary, Tables};
+pub use run::{scenario_demand, scenario_matcher, scenario_traffic, simulate, simulate_with, Demand, Observer, Quiet};
 pub use scenario::Scenario;
 pub use traffic::{Arrival, Millis, Position, TrafficModel, Traversal, MS};

@@ -235,11 +235,7 @@ impl Demand {
 ///
 /// # Errors
 /// A demand that cannot be drawn or read on the network (see [`demand_spec`]).
-pub fn scenario_demand(
-    scenario: &Scenario,
-    network: &LoadedNetwork,
-    free_flow: &TravelTimes,
-) -> Result<Demand, Error> {
+pub fn scenario_demand(scenario: &Scenario, network: &LoadedNetwork, free_flow: &TravelTimes) -> Result<Demand, Error> {
     if let Some(file) = &scenario.demand.requests_csv {
         let (trips, counts) = csv_trips(scenario, network, file)?;
         Ok(Demand { csv: Some(counts), ..Demand::from_trips(trips) })
@@ -523,7 +519,10 @@ impl Sim<'_> {
     fn log_traversals(&mut self) -> Result<(), Error> {
         for tr in self.traffic.drain_traversals() {
             if tr.link.index() >= self.net.link_count() || tr.agent.index() >= self.who.len() {
-                return Err(Error::internal("traffic", format!("a traversal of an unknown {} or {}", tr.link, tr.agent)));
+                return Err(Error::internal(
+                    "traffic",
+                    format!("a traversal of an unknown {} or {}", tr.link, tr.agent),
+                ));
             }
             let metres = self.net.link(tr.link.index()).length_m as f64;
             self.log_link(tr, metres, false);

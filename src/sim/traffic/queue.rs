@@ -7,8 +7,8 @@
 //! leaves (a head) or the one it enters (a departure).
 
 use super::{
-    check_route, round_s, secs_to_ms, unknown_agent, AgentId, Arrival, LinkBase, LinkId, Millis, Position,
-    QueueParams, Recent, TrafficModel, Traversal,
+    check_route, round_s, secs_to_ms, unknown_agent, AgentId, Arrival, LinkBase, LinkId, Millis, Position, QueueParams,
+    Recent, TrafficModel, Traversal,
 };
 use crate::ids::NodeId;
 use crate::network::RoadNetwork;
@@ -426,4 +426,3 @@ impl TrafficModel for QueueModel {
         self.now
     }
 }
-

@@ -2,8 +2,8 @@
 //! from the model's [`LinkRule`]; vehicles never wait for room and may overtake.
 
 use super::{
-    check_route, round_s, unknown_agent, AgentId, Arrival, LinkBase, LinkId, Millis, Position, Recent,
-    TrafficModel, Traversal,
+    check_route, round_s, unknown_agent, AgentId, Arrival, LinkBase, LinkId, Millis, Position, Recent, TrafficModel,
+    Traversal,
 };
 use crate::ids::NodeId;
 use crate::network::RoadNetwork;

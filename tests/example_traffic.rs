@@ -64,3 +64,15 @@ fn at_factor_one_it_drives_as_free_flow() {
     let own = simulate_with(&scenario, &network, &demand, &mut traffic, &GmoMatch::default(), &mut Quiet).unwrap();
     assert_eq!(timeless(&own), timeless(&built_in));
 }
+
+#[test]
+fn trips_that_do_not_fit_the_network_are_refused() {
+    let scenario = Scenario::parse(Path::new("custom_traffic.toml"), SCENARIO).unwrap();
+    let network = scenario.load_network().unwrap();
+    let mut demand = scenario_demand(&scenario, &network, &network.oracle().unwrap()).unwrap();
+    demand.trips[3].origin = ridematch::ids::NodeId(9_999);
+    let mut traffic = ConstantSpeed::new(&network.network, 1.0);
+    let e = simulate_with(&scenario, &network, &demand, &mut traffic, &GmoMatch::default(), &mut Quiet).unwrap_err();
+    assert_eq!(e.kind(), ridematch::ErrorKind::BadInput);
+    assert!(e.to_string().contains("trips[3]") && e.to_string().contains("node 9999"), "{e}");
+}

@@ -9,8 +9,11 @@ mod sim;
 use ridematch::sim::{tables, Event};
 use sim::{invariants, load, run, scenario, trips_toml};
 
-/// `(trip or vehicle, link, entered s)` of the `forced` link events, and the log's gridlock count.
-fn forced(events: &[Event]) -> (Vec<(Option<u32>, Option<u32>, u32, i64)>, u64) {
+/// A `forced` link event: `(vehicle, trip, link, entered s)`.
+type Mark = (Option<u32>, Option<u32>, u32, i64);
+
+/// The `forced` link events in log order, and the log's gridlock count.
+fn forced(events: &[Event]) -> (Vec<Mark>, u64) {
     let marks = events
         .iter()
         .filter_map(|e| match *e {

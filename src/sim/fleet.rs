@@ -76,8 +76,8 @@ impl FleetVehicle {
     }
 
     /// The anchor at `now_ms` given its traffic position: the node where its plan continues and when it
-    /// is there (docs/simulation.md, "Vehicles"). On a link: the link's end, when it is expected to leave the link; at a
-    /// node: there, now, or at the end of its dwell.
+    /// is there (docs/simulation.md, "Vehicles"). On a link: the link's end, when it is expected to
+    /// leave the link; at a node: there, now, or at the end of its dwell.
     pub fn anchor(&self, position: Position, link_end: impl Fn(LinkId) -> NodeId, now_ms: Millis) -> (NodeId, Seconds) {
         let now_s = ceil_s(now_ms);
         match (self.activity, position) {

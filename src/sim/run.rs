@@ -222,8 +222,12 @@ impl Demand {
                 return Err(Error::invalid(field(), format!("{n} is not a node of network '{}'", net.name())));
             }
         }
-        if let Some((n, w)) = self.origin_weights.iter().find(|(n, w)| !net.contains(**n) || !(**w >= 0.0)) {
-            return Err(Error::invalid("origin_weights", format!("{n} with weight {w}")));
+        let bad = |(&n, &w): (&NodeId, &f64)| !(net.contains(n) && w.is_finite() && w >= 0.0);
+        if let Some((n, w)) = self.origin_weights.iter().find(|&e| bad(e)) {
+            return Err(Error::invalid(
+                "origin_weights",
+                format!("{n} with weight {w}: each must be a node of the network with a finite weight >= 0"),
+            ));
         }
         Ok(())
     }

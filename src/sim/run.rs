@@ -211,7 +211,7 @@ impl Demand {
         Demand { trips, origin_weights, csv: None }
     }
 
-    /// Checks the trips against `net`: ids in order, nodes of the network, positive weights.
+    /// Checks the trips against `net`: ids in order, nodes of the network, finite weights `≥ 0`.
     fn check(&self, net: &RoadNetwork) -> Result<(), Error> {
         for (i, t) in self.trips.iter().enumerate() {
             let field = || format!("trips[{i}]");
@@ -348,10 +348,10 @@ pub fn simulate(
 }
 
 /// Runs `scenario` on `network` with the given trips and traffic model (fresh: no agent yet, at time
-/// 0), and returns the event log. The scenario gives everything else: the fleet, the updates, the
-/// windows, the end; its `demand` and `traffic` sections are not read (the log's `start` event still
-/// names its `traffic.mode`, and private trips drive only when `traffic.background` is on and the mode
-/// is not `off`).
+/// 0), and returns the event log. The scenario gives everything else: the fleet, the updates (from the
+/// start of `demand`'s loading window), the windows, the end. Of `demand` only that window is read, and
+/// of `traffic` only two things: the log's `start` event names its `mode`, and private trips drive only
+/// when `background` is on and the mode is not `off`.
 ///
 /// # Errors
 /// As [`simulate`]; also trips that do not fit the network, and the traffic model's errors.

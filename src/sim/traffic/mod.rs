@@ -27,7 +27,7 @@ mod unqueued;
 pub use bpr::{BprModel, BprRule};
 pub use free_flow::{FreeFlowModel, FreeFlowRule};
 pub use queue::QueueModel;
-pub use unqueued::{LinkRule, Unqueued};
+pub use unqueued::{LinkBaseView, LinkRule, Unqueued};
 
 pub use crate::sim::ids::{AgentId, LinkId};
 

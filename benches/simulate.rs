@@ -18,10 +18,10 @@ use std::path::Path;
 
 fn scenario(algo: &str, traffic: TrafficMode) -> Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("instances/paper/fig10-fleet290.toml");
-    let mut s = Scenario::load(&path).unwrap();
+    let mut s = Scenario::load(&path).unwrap().into_file();
     s.matcher.algo = algo.into();
     s.traffic.mode = traffic;
-    s
+    s.validate().unwrap()
 }
 
 fn bench_simulate(c: &mut Criterion) {

@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use ridematch::check::check_solution;
 use ridematch::generate::{generate_batch, BatchConfig, DemandModel, Gravity, OdSampler};
 use ridematch::io::{load_instance, load_solution, write_atomic, write_dir, write_json};
-use ridematch::matching::{self, Settings};
+use ridematch::matching::{self, Algorithm, Settings};
 use ridematch::network::{NetSpec, TravelTimes};
 use ridematch::routing::Holding;
 use std::path::PathBuf;
@@ -170,9 +170,11 @@ struct SimulateArgs {
     #[arg(long)]
     scenario: PathBuf,
     /// The matcher (overrides matcher.algo).
-    #[arg(long, value_enum)]
-    algo: Option<Algo>,
-    /// A matcher option KEY=VALUE (repeatable; overrides matcher.options).
+    #[arg(long, value_parser = algo_parser())]
+    algo: Option<Algorithm>,
+    /// Sets a scenario key, KEY=VALUE (repeatable; dotted keys such as traffic.mode=off or
+    /// demand.shared_share=0.2, checked like the file; a bare key that is no scenario key is a matcher
+    /// option, matcher.options.KEY).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// The seed (overrides seed).
@@ -223,19 +225,11 @@ enum AssignFormat {
     OrlibSparse,
 }
 
-/// `solve --algo`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Algo {
-    /// GMOMatch (Meshkani & Farooq).
-    Gmomatch,
-    /// Simonetto et al.'s linear-assignment baseline.
-    Simonetto,
-    /// Alonso-Mora et al.'s RTV baseline (reassigns assigned, not yet picked-up requests).
-    AlonsoMora,
-    /// The exact batch optimum.
-    Exact,
-    /// Every vehicle keeps its plan; serves no pool request.
-    StatusQuo,
+/// `--algo`: the library's [`Algorithm`] list, each name with its description.
+fn algo_parser() -> impl clap::builder::TypedValueParser<Value = Algorithm> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(Algorithm::ALL.map(|a| PossibleValue::new(a.name()).help(a.describe())))
+        .try_map(|name| name.parse::<Algorithm>())
 }
 
 /// `generate batch --demand`.
@@ -251,11 +245,6 @@ enum Demand {
     Gravity,
     /// First/last-mile trips to and from 4 stations.
     Hotspots,
-}
-
-/// The name a value has on the command line (`alonso-mora`, `orlib-dense`, ...).
-fn value_name(v: &impl ValueEnum) -> String {
-    v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
 }
 
 /// A float for a message: plain when moderate, in exponent form when huge or tiny (never 309 digits).
@@ -326,8 +315,8 @@ struct SolveArgs {
     #[arg(long)]
     instance: PathBuf,
     /// The algorithm.
-    #[arg(long, value_enum)]
-    algo: Algo,
+    #[arg(long, value_parser = algo_parser())]
+    algo: Algorithm,
     /// Algorithm settings, `key=value` (repeatable), e.g. `--set cost=marginal`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     settings: Vec<String>,
@@ -478,16 +467,15 @@ fn links_csv_bytes(net: &ridematch::network::RoadNetwork) -> anyhow::Result<Vec<
 
 fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     use ridematch::report::sim::{write_run, BatchDump};
-    use ridematch::sim::{scenario_matcher, simulate, Observer, Scenario};
-    let mut scenario = Scenario::load(&a.scenario)?;
+    use ridematch::sim::{scenario_matcher, simulate, Observer, Scenario, ScenarioFile};
+    let mut file = ScenarioFile::load(&a.scenario)?;
     if let Some(algo) = a.algo {
-        scenario.matcher.algo = value_name(&algo);
+        file.matcher.algo = algo.name().into();
     }
     if let Some(seed) = a.seed {
-        scenario.seed = seed;
+        file.seed = seed;
     }
-    scenario.apply_overrides(&a.set).map_err(|e| e.in_file(&a.scenario))?;
-    scenario.validate().map_err(|e| e.in_file(&a.scenario))?;
+    let scenario = Scenario::from_file(&a.scenario, file, &a.set)?;
     let matcher = scenario_matcher(&scenario).map_err(|e| e.in_file(&a.scenario))?;
     let network = scenario.load_network().map_err(|e| e.in_file(&a.scenario))?;
 
@@ -770,7 +758,7 @@ fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
 
 fn solve(a: SolveArgs) -> anyhow::Result<ExitCode> {
     let settings = Settings::parse(&a.settings)?;
-    let matcher = matching::by_name(&value_name(&a.algo), &settings)?;
+    let matcher = a.algo.matcher(&settings)?;
     let inst = load_instance(&a.instance)?;
     let sol = matching::solve(matcher.as_ref(), &inst)?;
     emit(a.out.as_deref(), &sol)

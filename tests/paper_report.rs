@@ -14,11 +14,12 @@ use std::sync::OnceLock;
 /// Runs the paper's scenario `file` scaled down to 300 trips and `fleet` vehicles.
 fn run(file: &str, algorithm: &str, seed: u64, fleet: usize) -> RunRecord {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("instances/paper").join(format!("{file}.toml"));
-    let mut scenario = Scenario::load(&path).expect("the paper's scenario loads");
-    scenario.demand.trips = Some(300.0);
-    scenario.fleet.size = fleet;
-    scenario.matcher.algo = algorithm.into();
-    scenario.seed = seed;
+    let mut file = Scenario::load(&path).expect("the paper's scenario loads").into_file();
+    file.demand.trips = Some(300.0);
+    file.fleet.size = fleet;
+    file.matcher.algo = algorithm.into();
+    file.seed = seed;
+    let scenario = file.validate().expect("a valid variant");
     let network = ridematch::network::NetSpec::parse(&scenario.network).and_then(|s| s.load()).expect("network");
     let matcher = scenario_matcher(&scenario).expect("matcher");
     let events = simulate(&scenario, &network, matcher.as_ref(), &mut Quiet).expect("simulates");

@@ -8,7 +8,7 @@ mod data;
 mod sim;
 
 use ridematch::sim::events::CsvDemand;
-use ridematch::sim::{scenario_matcher, simulate, tables, Event, Scenario};
+use ridematch::sim::{scenario_matcher, simulate, tables, Event, Scenario, ScenarioFile};
 use sim::{invariants, ridematch, run, s, Recheck};
 use std::path::{Path, PathBuf};
 
@@ -44,8 +44,9 @@ fn refused(from: &str, to: &str) -> String {
 #[test]
 fn the_csv_requests_in_the_window_are_the_demand() {
     for algo in ["gmomatch", "simonetto", "alonso-mora", "exact", "status-quo"] {
-        let mut sc = csv_scenario();
-        sc.matcher.algo = algo.into();
+        let mut file = csv_scenario().into_file();
+        file.matcher.algo = algo.into();
+        let sc = file.validate().unwrap();
         let (events, recheck) = run(&sc);
         let net = sc.load_network().unwrap();
         assert_eq!(invariants(&events, &net.network), Vec::<String>::new(), "{algo}");
@@ -74,8 +75,9 @@ fn the_csv_requests_in_the_window_are_the_demand() {
 
 #[test]
 fn the_window_selects_requests_and_an_empty_window_is_refused() {
-    let mut sc = csv_scenario();
-    sc.demand.end = "21:00:30".into();
+    let mut file = csv_scenario().into_file();
+    file.demand.end = "21:00:30".into();
+    let sc = file.validate().unwrap();
     let (events, _) = run(&sc);
     assert_eq!(tables(&events).unwrap().summary.requests_total, 1);
     let msg = refused("start = \"21:00\"\nend = \"21:05\"", "start = \"22:00\"\nend = \"23:00\"");
@@ -138,10 +140,10 @@ fn bad_csv_scenarios_name_the_field() {
 
 /// The NYC scenario file, its data read from `$RIDEMATCH_NYC_DATA` when set; `None` (with a note)
 /// outside CI when the data are missing.
-fn nyc_scenario(test: &str) -> Option<Scenario> {
+fn nyc_scenario(test: &str) -> Option<ScenarioFile> {
     let dir = data::nyc_dir(test)?;
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("instances/nyc/peak-cap4-fleet1000.toml");
-    let mut sc = Scenario::load(&file).unwrap();
+    let mut sc = Scenario::load(&file).unwrap().into_file();
     if std::env::var_os("RIDEMATCH_NYC_DATA").is_some() {
         sc.network = format!("osmnx:{}", dir.join("manhattan_network.json").display());
         sc.demand.requests_csv = Some(dir.join("nyc_20k.csv").display().to_string());
@@ -151,9 +153,10 @@ fn nyc_scenario(test: &str) -> Option<Scenario> {
 
 #[test]
 fn nyc_peak_ten_minutes_keep_the_invariants() {
-    let Some(mut sc) = nyc_scenario("nyc_peak_ten_minutes_keep_the_invariants") else { return };
-    sc.demand.end = "21:10".into();
-    sc.fleet.size = 300;
+    let Some(mut file) = nyc_scenario("nyc_peak_ten_minutes_keep_the_invariants") else { return };
+    file.demand.end = "21:10".into();
+    file.fleet.size = 300;
+    let sc = file.validate().unwrap();
     let net = sc.load_network().unwrap();
     let matcher = scenario_matcher(&sc).unwrap();
     let mut recheck = Recheck::for_algo(&sc.matcher.algo);

@@ -3,6 +3,7 @@
 //! vehicle; [`solve`] (or [`solve_within`], under a per-call [`Budget`]) then builds the solution and runs
 //! the independent checker on it.
 
+mod algorithm;
 pub mod alonso_mora;
 pub mod exact;
 pub mod gmomatch;
@@ -12,6 +13,7 @@ mod settings;
 pub mod simonetto;
 pub(crate) mod step1;
 
+pub use algorithm::Algorithm;
 pub use step1::{ExactRule, Reach};
 
 pub use settings::{
@@ -196,27 +198,12 @@ fn check_rebalancing(inst: &Instance, plans: &[Vec<Stop>], moves: &[(VehicleId, 
     Ok(())
 }
 
-/// The matcher named `algo`, configured by `settings` (`--set key=value`).
+/// The matcher named `algo` (an [`Algorithm`]'s name), configured by `settings` (`--set key=value`).
 ///
 /// # Errors
 /// An unknown algorithm or setting.
 pub fn by_name(algo: &str, settings: &Settings) -> Result<Box<dyn Matcher>, Error> {
-    match algo {
-        "gmomatch" => Ok(Box::new(gmomatch::GmoMatch::new(gmomatch::GmoConfig::from_settings(settings)?))),
-        "exact" => Ok(Box::new(exact::Exact { config: exact::ExactConfig::from_settings(settings)? })),
-        "simonetto" => Ok(Box::new(simonetto::Simonetto::new(simonetto::SimonettoConfig::from_settings(settings)?))),
-        "alonso-mora" => {
-            Ok(Box::new(alonso_mora::AlonsoMora::new(alonso_mora::AlonsoMoraConfig::from_settings(settings)?)))
-        }
-        "status-quo" => {
-            settings.reject_unknown(&[])?;
-            Ok(Box::new(StatusQuo))
-        }
-        other => Err(Error::invalid(
-            "--algo",
-            format!("unknown algorithm '{other}' (gmomatch, simonetto, alonso-mora, exact, status-quo)"),
-        )),
-    }
+    algo.parse::<Algorithm>()?.matcher(settings)
 }
 
 /// The reference "do nothing" matcher: every vehicle keeps its plan and no pool request is served.

@@ -18,4 +18,4 @@ pub mod traffic;
 pub use events::Event;
 pub use indicators::{tables, Summary, Tables};
 pub use run::{scenario_matcher, simulate, Observer, Quiet};
-pub use scenario::Scenario;
+pub use scenario::{Scenario, ScenarioFile};

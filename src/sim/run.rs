@@ -74,7 +74,7 @@ pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> 
                 "a wall-clock limit makes a run irreproducible: set matcher.wall_clock_limits = true to use it",
             ));
         }
-        if scenario.matcher.algo == "alonso-mora" {
+        if scenario.algorithm() == crate::matching::Algorithm::AlonsoMora {
             match scenario.matcher.options.get("preset") {
                 None => items.insert(0, "preset=deterministic".into()),
                 // The published preset brings wall-clock budgets of its own.
@@ -90,8 +90,7 @@ pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> 
         }
     }
     let settings = Settings::parse(&items).map_err(|e| Error::invalid("matcher.options", e.to_string()))?;
-    crate::matching::by_name(&scenario.matcher.algo, &settings)
-        .map_err(|e| Error::invalid("matcher.algo", e.to_string()))
+    scenario.algorithm().matcher(&settings).map_err(|e| Error::invalid("matcher.algo", e.to_string()))
 }
 
 /// The demand a scenario describes on `network`, as OD slices (for a scenario that draws its trips,
@@ -111,7 +110,7 @@ pub fn demand_spec(scenario: &Scenario, network: &LoadedNetwork, free_flow: &Tra
             })?),
         };
     let sampler = OdSampler::new(&network.network, free_flow, &model).map_err(|e| e.within("demand.od"))?;
-    let (start, end) = scenario.loading_window()?;
+    let (start, end) = scenario.loading_window();
     let slices = ((end - start) as f64 / scenario.slice_s() as f64).ceil() as usize;
     let weights = if d.slice_weights.is_empty() { vec![1.0; slices] } else { d.slice_weights.clone() };
     let spec = DemandSpec {
@@ -137,7 +136,7 @@ fn csv_trips(scenario: &Scenario, network: &LoadedNetwork, file: &str) -> Result
     let import = network.requests.as_deref().ok_or_else(|| {
         Error::invalid("demand.requests_csv", "the network was loaded without its requests (Scenario::load_network)")
     })?;
-    let (start, end) = scenario.loading_window()?;
+    let (start, end) = scenario.loading_window();
     let trips: Vec<Trip> = import
         .requests
         .iter()
@@ -287,7 +286,7 @@ pub fn simulate(
         let weights = origin_weights(spec.cells.iter().map(|&(o, _, w)| (o, w)));
         (draw_trips(&spec, &mut demand_rng)?, weights)
     } else {
-        let trips = scenario.explicit_trips()?;
+        let trips = scenario.explicit_trips();
         let weights = shared_origins(&trips);
         (trips, weights)
     };
@@ -331,7 +330,7 @@ pub fn simulate(
             sim.timer(t.time * MS, Timer::Private(t.id));
         }
     }
-    let (start, _) = scenario.loading_window()?;
+    let (start, _) = scenario.loading_window();
     let last_reveal = sim.trips.iter().filter(|t| t.shared).map(|t| t.time).max().unwrap_or(start);
     let cap = last_reveal + (scenario.end_cap_h * 3600.0).round() as Seconds;
     let delta = scenario.update_interval_s;

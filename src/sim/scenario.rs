@@ -5,6 +5,7 @@
 //! starts on a scenario it cannot finish.
 
 use crate::ids::NodeId;
+use crate::matching::Algorithm;
 use crate::network::TravelTimes;
 use crate::sim::demand::Trip;
 use crate::sim::traffic::{BprParams, QueueParams, TrafficMode};
@@ -23,10 +24,14 @@ pub const MAX_FLEET: usize = 100_000;
 /// Largest expected trip count a scenario may ask for.
 pub const MAX_TRIPS: f64 = 5_000_000.0;
 
-/// A simulation scenario.
+/// A scenario file as written: the TOML document's fields, not yet checked. What the event log's `start`
+/// event and a run's summary hold (through [`Scenario`], which serializes as its file form).
+///
+/// [`ScenarioFile::validate`] checks it and makes the [`Scenario`] a run takes; [`ScenarioFile::set`]
+/// changes one key as `--set KEY=VALUE` does.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Scenario {
+pub struct ScenarioFile {
     /// The format's version, [`SCENARIO_VERSION`].
     pub version: u32,
     /// A name for reports.
@@ -166,8 +171,8 @@ pub struct FleetSection {
     #[serde(default = "default_placement")]
     pub placement: Placement,
     /// Explicit start nodes, one per vehicle (0-based node indices); when given, `placement` is
-    /// ignored.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    /// ignored. Empty is absent; a file that writes `nodes = []` is refused.
+    #[serde(default, skip_serializing_if = "Vec::is_empty", deserialize_with = "non_empty_nodes")]
     pub nodes: Vec<u32>,
 }
 
@@ -236,6 +241,18 @@ impl Default for TrafficSection {
             bpr: BprParams::default(),
         }
     }
+}
+
+/// `fleet.nodes` as written: a list that is there must not be empty (an empty list is no start node for
+/// any vehicle, not "no list").
+fn non_empty_nodes<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<u32>, D::Error> {
+    let nodes = Vec::<u32>::deserialize(d)?;
+    if nodes.is_empty() {
+        return Err(serde::de::Error::custom(
+            "an empty list: give one start node per vehicle, or leave fleet.nodes out to use fleet.placement",
+        ));
+    }
+    Ok(nodes)
 }
 
 fn default_network() -> String {
@@ -327,28 +344,23 @@ pub fn clock_seconds(s: &str) -> Option<Seconds> {
     (h < 48 && m < 60 && sec < 60).then_some(h * 3600 + m * 60 + sec)
 }
 
-impl Scenario {
-    /// Reads and validates a scenario file.
+impl ScenarioFile {
+    /// Reads a scenario file, unchecked (TOML syntax, field names and types only).
     ///
     /// # Errors
     /// The file cannot be read; a TOML error, an unknown field or a value of the wrong type (with line
-    /// and column); any value [`Scenario::validate`] refuses. Every message names the file.
+    /// and column), naming the file.
     pub fn load(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
         Self::parse(path, &text)
     }
 
-    /// Parses and validates `text`, the contents of `path`.
+    /// Parses `text`, the contents of `path`, unchecked.
     ///
     /// # Errors
-    /// As [`Scenario::load`].
+    /// As [`ScenarioFile::load`].
     pub fn parse(path: &Path, text: &str) -> Result<Self, Error> {
-        let mut scenario: Scenario = crate::sim::toml_file::parse_toml(path, text)?;
-        scenario.validate().map_err(|e| e.in_file(path))?;
-        if let Some(folder) = path.parent() {
-            scenario.resolve_paths(folder);
-        }
-        Ok(scenario)
+        crate::sim::toml_file::parse_toml(path, text)
     }
 
     /// Takes the relative file paths of `network` (`tntp:`, `osmnx:`) and `demand.requests_csv` as
@@ -372,29 +384,32 @@ impl Scenario {
         }
     }
 
-    /// Loads the scenario's network and, with `demand.requests_csv`, its requests (snapped to the
-    /// network's nodes within `demand.snap_margin_m`).
+    /// Checks every value and makes the [`Scenario`] a run takes.
     ///
     /// # Errors
-    /// The network's or the CSV's files missing or malformed (named with the field: `network`,
-    /// `demand.requests_csv`).
-    pub fn load_network(&self) -> Result<crate::network::LoadedNetwork, Error> {
-        let mut loaded = crate::network::NetSpec::parse(&self.network)
-            .and_then(|n| n.load())
-            .map_err(|e| Error::invalid("network", e.to_string()))?;
-        if let Some(csv) = &self.demand.requests_csv {
-            loaded
-                .read_requests(Path::new(csv), self.demand.snap_margin_m)
-                .map_err(|e| Error::invalid("demand.requests_csv", e.to_string()))?;
-        }
-        Ok(loaded)
+    /// A version this build does not read, a value outside its documented range, an unknown algorithm,
+    /// or matcher options its matcher refuses; the first bad field is named.
+    pub fn validate(self) -> Result<Scenario, Error> {
+        self.check()?;
+        let net =
+            crate::network::NetSpec::parse(&self.network).map_err(|e| Error::invalid("network", e.to_string()))?;
+        let algorithm = self.matcher.algo.parse::<Algorithm>().map_err(|_| {
+            Error::invalid(
+                "matcher.algo",
+                format!("unknown algorithm '{}' ({})", crate::error::clip(&self.matcher.algo), Algorithm::names()),
+            )
+        })?;
+        let settings = self.settings()?;
+        let window = self.loading_window()?;
+        let slice_s = self.slice_s();
+        let scenario = Scenario { file: self, net, algorithm, settings, window, slice_s };
+        // The matcher is built once to check its options (and the reproducibility rules of the simulator).
+        crate::sim::run::scenario_matcher(&scenario)?;
+        Ok(scenario)
     }
 
-    /// Checks every value, naming the first bad field.
-    ///
-    /// # Errors
-    /// A version this build does not read, or a value outside its documented range.
-    pub fn validate(&self) -> Result<(), Error> {
+    /// Checks the values that need no parsing beyond the file's.
+    fn check(&self) -> Result<(), Error> {
         let bad = |field: &str, msg: String| Err(Error::invalid(field, msg));
         if self.version != SCENARIO_VERSION {
             return bad("version", format!("this build reads version {SCENARIO_VERSION}, found {}", self.version));
@@ -555,21 +570,298 @@ impl Scenario {
                 return bad("matcher.budget_s", format!("{b} is outside (0, {}]", crate::matching::MAX_SECONDS));
             }
         }
-        self.settings()?;
         Ok(())
     }
 
     /// The loading window `(start, end)` in seconds after midnight.
-    ///
-    /// # Errors
-    /// A time that is not `HH:MM` or `HH:MM:SS`.
-    pub fn loading_window(&self) -> Result<(Seconds, Seconds), Error> {
+    fn loading_window(&self) -> Result<(Seconds, Seconds), Error> {
         let parse = |field: &str, s: &str| {
             clock_seconds(s).ok_or_else(|| {
                 Error::invalid(field, format!("'{}' is not a time HH:MM or HH:MM:SS", crate::error::clip(s)))
             })
         };
         Ok((parse("demand.start", &self.demand.start)?, parse("demand.end", &self.demand.end)?))
+    }
+
+    /// The slice length in whole seconds.
+    fn slice_s(&self) -> Seconds {
+        ((self.demand.slice_min * 60.0).round() as Seconds).max(1)
+    }
+
+    fn slice_count(&self, start: Seconds, end: Seconds) -> usize {
+        ((end - start) as f64 / self.slice_s() as f64).ceil() as usize
+    }
+
+    /// The matcher's options as `KEY=VALUE` items (strings unquoted).
+    pub fn option_items(&self) -> Vec<String> {
+        self.matcher
+            .options
+            .iter()
+            .map(|(k, v)| match v {
+                toml::Value::String(s) => format!("{k}={s}"),
+                other => format!("{k}={other}"),
+            })
+            .collect()
+    }
+
+    /// The matcher's options parsed as settings.
+    fn settings(&self) -> Result<crate::matching::Settings, Error> {
+        if let Some((k, _)) =
+            self.matcher.options.iter().find(|(_, v)| matches!(v, toml::Value::Table(_) | toml::Value::Array(_)))
+        {
+            return Err(Error::invalid(
+                format!("matcher.options.{}", crate::error::clip(k)),
+                "expected a string, number or boolean",
+            ));
+        }
+        crate::matching::Settings::parse(&self.option_items())
+            .map_err(|e| Error::invalid("matcher.options", e.to_string()))
+    }
+
+    /// Applies `--set KEY=VALUE` items in order, each as [`ScenarioFile::set`].
+    ///
+    /// # Errors
+    /// An item without `=`, or one [`ScenarioFile::set`] refuses.
+    pub fn apply_sets<S: AsRef<str>>(&mut self, items: &[S]) -> Result<(), Error> {
+        for item in items {
+            let item = item.as_ref();
+            let (k, v) = item
+                .split_once('=')
+                .ok_or_else(|| Error::invalid("--set", format!("'{}' is not KEY=VALUE", crate::error::clip(item))))?;
+            self.set(k.trim(), v.trim())?;
+        }
+        Ok(())
+    }
+
+    /// Sets the value at the dotted `key` of the scenario document to `value`, as the file would have it
+    /// (`traffic.mode`, `demand.shared_share`, `update_interval_s`, `matcher.options.merge_weight`).
+    /// `value` is read as a TOML value (`0.2`, `true`, `"text"`, `[1, 2]`); a value that is no TOML
+    /// value, or has not the field's type, counts as a string (`off`, `07:45`). A bare key that is no
+    /// top-level key of the scenario is a matcher option (`merge_weight` is
+    /// `matcher.options.merge_weight`). Matcher options are kept as strings, as `--set` gives them.
+    /// Ranges are checked by [`ScenarioFile::validate`], as for the file.
+    ///
+    /// # Errors
+    /// An empty key part, a key the format does not have, a value of the wrong type, or a key below a
+    /// value; the message names `--set KEY` and the problem.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), Error> {
+        let bad = |msg: String| Error::invalid(format!("--set {}", crate::error::clip(key)), msg);
+        let mut path: Vec<&str> = key.split('.').map(str::trim).collect();
+        if path.iter().any(|p| p.is_empty()) {
+            return Err(bad("an empty key (write KEY or SECTION.KEY)".into()));
+        }
+        let toml::Value::Table(doc) = toml::Value::try_from(&*self)
+            .map_err(|e| Error::internal("--set", format!("the scenario as TOML: {e}")))?
+        else {
+            return Err(Error::internal("--set", "the scenario is not a TOML table"));
+        };
+        if path.len() == 1 && !doc.contains_key(path[0]) {
+            path = vec!["matcher", "options", path[0]];
+        }
+        let option = path.len() > 2 && path[0] == "matcher" && path[1] == "options";
+        let parsed = toml_scalar(value);
+        let raw = toml::Value::String(value.to_string());
+        let candidates = match parsed {
+            Some(v @ toml::Value::String(_)) => vec![v],
+            _ if option => vec![raw],
+            Some(v) => vec![v, raw],
+            None => vec![raw],
+        };
+        let mut first = None;
+        for candidate in candidates {
+            let mut doc = toml::Value::Table(doc.clone());
+            let mut at = &mut doc;
+            for (i, part) in path[..path.len() - 1].iter().enumerate() {
+                let toml::Value::Table(t) = at else {
+                    return Err(bad(format!("{} is a value, not a section", path[..i].join("."))));
+                };
+                at = t.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            }
+            let toml::Value::Table(t) = at else {
+                return Err(bad(format!("{} is a value, not a section", path[..path.len() - 1].join("."))));
+            };
+            t.insert(path[path.len() - 1].to_string(), candidate);
+            match serde_path_to_error::deserialize::<_, ScenarioFile>(doc) {
+                Ok(file) => {
+                    *self = file;
+                    return Ok(());
+                }
+                Err(e) => {
+                    let at = e.path().to_string();
+                    let msg = e.into_inner().message().to_string();
+                    let msg = if at == "." || at == key { msg } else { format!("{at}: {msg}") };
+                    first.get_or_insert(crate::error::clip_middle(&msg));
+                }
+            }
+        }
+        Err(bad(first.unwrap_or_default()))
+    }
+}
+
+/// `text` as a TOML value (`v = text` parsed), unless it is none or a date or time (those stay text).
+fn toml_scalar(text: &str) -> Option<toml::Value> {
+    let table: toml::Table = toml::from_str(&format!("v = {text}")).ok()?;
+    match table.into_iter().collect::<Vec<_>>().as_slice() {
+        [(_, toml::Value::Datetime(_))] => None,
+        [(_, v)] => Some(v.clone()),
+        _ => None,
+    }
+}
+
+/// A checked scenario: what a run takes. Only [`ScenarioFile::validate`] (or [`Scenario::load`],
+/// [`Scenario::parse`], [`Scenario::from_file`]) makes one, so a run never starts on a scenario it
+/// cannot finish (a scenario built in code with `update_interval_s = 0` is refused there).
+///
+/// It reads as its file form (through `Deref`: `scenario.fleet.size`), with the parsed values beside
+/// it ([`Scenario::net_spec`], [`Scenario::algorithm`], the times in seconds); it cannot be changed,
+/// only turned back into its file form ([`Scenario::file`]), changed and checked again. It serializes as
+/// its file form and deserializes through [`ScenarioFile::validate`].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(try_from = "ScenarioFile", into = "ScenarioFile")]
+pub struct Scenario {
+    file: ScenarioFile,
+    net: crate::network::NetSpec,
+    algorithm: Algorithm,
+    settings: crate::matching::Settings,
+    window: (Seconds, Seconds),
+    slice_s: Seconds,
+}
+
+impl PartialEq for Scenario {
+    fn eq(&self, other: &Self) -> bool {
+        self.file == other.file
+    }
+}
+
+impl std::ops::Deref for Scenario {
+    type Target = ScenarioFile;
+
+    fn deref(&self) -> &ScenarioFile {
+        &self.file
+    }
+}
+
+impl From<Scenario> for ScenarioFile {
+    fn from(s: Scenario) -> Self {
+        s.file
+    }
+}
+
+impl TryFrom<ScenarioFile> for Scenario {
+    type Error = Error;
+
+    fn try_from(file: ScenarioFile) -> Result<Self, Error> {
+        file.validate()
+    }
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    ///
+    /// # Errors
+    /// The file cannot be read; a TOML error, an unknown field or a value of the wrong type (with line
+    /// and column); any value [`ScenarioFile::validate`] refuses. Every message names the file.
+    pub fn load(path: &Path) -> Result<Self, Error> {
+        Self::from_file(path, ScenarioFile::load(path)?, &[] as &[&str])
+    }
+
+    /// Parses and validates `text`, the contents of `path`.
+    ///
+    /// # Errors
+    /// As [`Scenario::load`].
+    pub fn parse(path: &Path, text: &str) -> Result<Self, Error> {
+        Self::from_file(path, ScenarioFile::parse(path, text)?, &[] as &[&str])
+    }
+
+    /// `file`, read from `path`, with the `--set KEY=VALUE` items `sets` applied
+    /// ([`ScenarioFile::apply_sets`]), its relative paths taken from `path`'s folder
+    /// ([`ScenarioFile::resolve_paths`]) and validated.
+    ///
+    /// # Errors
+    /// An item [`ScenarioFile::set`] refuses; a value [`ScenarioFile::validate`] refuses, named as
+    /// `--set KEY` when an item set it; every message names the file.
+    pub fn from_file<S: AsRef<str>>(path: &Path, mut file: ScenarioFile, sets: &[S]) -> Result<Self, Error> {
+        file.apply_sets(sets).map_err(|e| e.in_file(path))?;
+        if let Some(folder) = path.parent() {
+            file.resolve_paths(folder);
+        }
+        file.validate()
+            .map_err(|e| match e {
+                Error::Invalid { field, msg } => match set_key_of(&field, sets) {
+                    Some(key) if key == field => Error::invalid(format!("--set {key}"), msg),
+                    Some(key) => Error::invalid(format!("--set {key}"), format!("{field}: {msg}")),
+                    None => Error::invalid(field, msg),
+                },
+                e => e,
+            })
+            .map_err(|e| e.in_file(path))
+    }
+
+    /// The file form (what the event log and the summary hold).
+    pub fn file(&self) -> &ScenarioFile {
+        &self.file
+    }
+
+    /// The file form, owned (to change it and validate again).
+    pub fn into_file(self) -> ScenarioFile {
+        self.file
+    }
+
+    /// The same scenario with another seed (which changes nothing the validation checks).
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.file.seed = seed;
+        self
+    }
+
+    /// The parsed `network`.
+    pub fn net_spec(&self) -> &crate::network::NetSpec {
+        &self.net
+    }
+
+    /// The matcher's algorithm (`matcher.algo`).
+    pub fn algorithm(&self) -> Algorithm {
+        self.algorithm
+    }
+
+    /// The matcher's options as settings (`matcher.options`).
+    pub fn settings(&self) -> &crate::matching::Settings {
+        &self.settings
+    }
+
+    /// The loading window `(start, end)` in seconds after midnight.
+    pub fn loading_window(&self) -> (Seconds, Seconds) {
+        self.window
+    }
+
+    /// The slice length in whole seconds.
+    pub fn slice_s(&self) -> Seconds {
+        self.slice_s
+    }
+
+    /// The flexibility `f` in whole seconds.
+    pub fn flexibility_s(&self) -> Seconds {
+        (self.file.flexibility_min * 60.0).round() as Seconds
+    }
+
+    /// The end cap (simulated time after the last reveal) in whole seconds.
+    pub fn end_cap_s(&self) -> Seconds {
+        (self.file.end_cap_h * 3600.0).round() as Seconds
+    }
+
+    /// Loads the scenario's network and, with `demand.requests_csv`, its requests (snapped to the
+    /// network's nodes within `demand.snap_margin_m`).
+    ///
+    /// # Errors
+    /// The network's or the CSV's files missing or malformed (named with the field: `network`,
+    /// `demand.requests_csv`).
+    pub fn load_network(&self) -> Result<crate::network::LoadedNetwork, Error> {
+        let mut loaded = self.net.load().map_err(|e| Error::invalid("network", e.to_string()))?;
+        if let Some(csv) = &self.demand.requests_csv {
+            loaded
+                .read_requests(Path::new(csv), self.demand.snap_margin_m)
+                .map_err(|e| Error::invalid("demand.requests_csv", e.to_string()))?;
+        }
+        Ok(loaded)
     }
 
     /// Checks what depends on the network: explicit trips' and start nodes' indices, and that each
@@ -602,87 +894,40 @@ impl Scenario {
     }
 
     /// The explicit trips of `[[demand.trip]]` in id order: by request time, then file order.
-    ///
-    /// # Errors
-    /// A time that is not `HH:MM` or `HH:MM:SS` (a scenario that skipped [`Scenario::validate`]).
-    pub fn explicit_trips(&self) -> Result<Vec<Trip>, Error> {
-        let mut trips = self
+    pub fn explicit_trips(&self) -> Vec<Trip> {
+        let mut trips: Vec<Trip> = self
             .demand
             .trip_list
             .iter()
-            .enumerate()
-            .map(|(i, t)| {
-                let time = clock_seconds(&t.time)
-                    .ok_or_else(|| Error::invalid(format!("demand.trip[{i}].time"), "not a time HH:MM or HH:MM:SS"))?;
-                Ok(Trip {
-                    id: 0,
-                    origin: NodeId(t.origin),
-                    destination: NodeId(t.destination),
-                    time,
-                    shared: t.shared,
-                    pax: self.demand.pax,
-                })
+            .map(|t| Trip {
+                id: 0,
+                origin: NodeId(t.origin),
+                destination: NodeId(t.destination),
+                // Checked by the validation.
+                time: clock_seconds(&t.time).unwrap_or_default(),
+                shared: t.shared,
+                pax: self.demand.pax,
             })
-            .collect::<Result<Vec<_>, Error>>()?;
+            .collect();
         // Stable: equal times keep the file's order.
         trips.sort_by_key(|t| t.time);
         for (i, t) in trips.iter_mut().enumerate() {
             t.id = i as u32;
         }
-        Ok(trips)
+        trips
     }
+}
 
-    /// The slice length in whole seconds.
-    pub fn slice_s(&self) -> Seconds {
-        ((self.demand.slice_min * 60.0).round() as Seconds).max(1)
-    }
-
-    fn slice_count(&self, start: Seconds, end: Seconds) -> usize {
-        ((end - start) as f64 / self.slice_s() as f64).ceil() as usize
-    }
-
-    /// The matcher's options as `KEY=VALUE` items (strings unquoted).
-    pub fn option_items(&self) -> Vec<String> {
-        self.matcher
-            .options
-            .iter()
-            .map(|(k, v)| match v {
-                toml::Value::String(s) => format!("{k}={s}"),
-                other => format!("{k}={other}"),
-            })
-            .collect()
-    }
-
-    /// The matcher's options parsed as settings.
-    ///
-    /// # Errors
-    /// An option that is a table or array, or an item [`crate::matching::Settings::parse`] refuses.
-    pub fn settings(&self) -> Result<crate::matching::Settings, Error> {
-        if let Some((k, _)) =
-            self.matcher.options.iter().find(|(_, v)| matches!(v, toml::Value::Table(_) | toml::Value::Array(_)))
-        {
-            return Err(Error::invalid(
-                format!("matcher.options.{}", crate::error::clip(k)),
-                "expected a string, number or boolean",
-            ));
-        }
-        crate::matching::Settings::parse(&self.option_items())
-            .map_err(|e| Error::invalid("matcher.options", e.to_string()))
-    }
-
-    /// Applies `--set KEY=VALUE` overrides to the matcher's options.
-    ///
-    /// # Errors
-    /// An item without `=`.
-    pub fn apply_overrides(&mut self, items: &[String]) -> Result<(), Error> {
-        for item in items {
-            let (k, v) = item
-                .split_once('=')
-                .ok_or_else(|| Error::invalid("--set", format!("'{}' is not KEY=VALUE", crate::error::clip(item))))?;
-            self.matcher.options.insert(k.to_string(), toml::Value::String(v.to_string()));
-        }
-        Ok(())
-    }
+/// The key of the `--set` item among `sets` that set `field` (the field itself, or a section or list
+/// above it), if any; the last such item wins, as it was applied last.
+fn set_key_of<'a, S: AsRef<str>>(field: &str, sets: &'a [S]) -> Option<&'a str> {
+    sets.iter().rev().filter_map(|s| s.as_ref().split_once('=').map(|(k, _)| k.trim())).find(|k| {
+        let full = if k.contains('.') { (*k).to_string() } else { format!("matcher.options.{k}") };
+        let under = |k: &str| {
+            field == k || field.strip_prefix(k).is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+        };
+        under(k) || under(&full)
+    })
 }
 
 #[cfg(test)]
@@ -696,7 +941,7 @@ mod tests {
         let s = Scenario::parse(Path::new("s.toml"), MINIMAL).unwrap();
         assert_eq!(s.network, "downtown");
         assert_eq!(s.update_interval_s, 30);
-        assert_eq!(s.loading_window().unwrap(), (27_900, 28_800));
+        assert_eq!(s.loading_window(), (27_900, 28_800));
         assert_eq!(s.traffic.mode, TrafficMode::Queue);
         assert_eq!(s.matcher.algo, "gmomatch");
     }
@@ -736,5 +981,104 @@ mod tests {
         assert_eq!(clock_seconds("7:45"), None);
         assert_eq!(clock_seconds("07:60"), None);
         assert_eq!(clock_seconds(&clock_text(75_610)), Some(75_610));
+    }
+
+    fn file() -> ScenarioFile {
+        ScenarioFile::parse(Path::new("s.toml"), MINIMAL).unwrap()
+    }
+
+    /// `MINIMAL` with `sets` applied through `Scenario::from_file`; the error message.
+    fn set_error(sets: &[&str]) -> String {
+        Scenario::from_file(Path::new("s.toml"), file(), sets).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_scenario_built_in_code_is_validated() {
+        // Issue 20: a scenario built in code with update_interval_s = 0 looped forever.
+        let mut f = file();
+        f.update_interval_s = 0;
+        let e = f.validate().unwrap_err().to_string();
+        assert!(e.contains("update_interval_s") && e.contains("outside 1..=3600"), "{e}");
+        let mut f = file();
+        f.matcher.options.insert("bogus".into(), toml::Value::String("1".into()));
+        let e = f.validate().unwrap_err().to_string();
+        assert!(e.contains("bogus") && e.contains("unknown setting"), "{e}");
+    }
+
+    #[test]
+    fn an_explicit_empty_start_node_list_is_refused() {
+        // Issue 20, defect 8: `fleet.nodes = []` with a fleet of 5 was taken for "no list".
+        let text = MINIMAL.replace("capacity = 4", "capacity = 4\nnodes = []");
+        let e = Scenario::parse(Path::new("s.toml"), &text).unwrap_err().to_string();
+        assert!(
+            e.contains("s.toml") && e.contains("fleet.nodes") && e.contains("line 8") && e.contains("empty"),
+            "{e}"
+        );
+        let e = set_error(&["fleet.nodes=[]"]);
+        assert!(e.contains("--set fleet.nodes") && e.contains("empty"), "{e}");
+        // Absent is still absent.
+        assert!(Scenario::parse(Path::new("s.toml"), MINIMAL).unwrap().fleet.nodes.is_empty());
+    }
+
+    #[test]
+    fn set_changes_any_key_as_the_file_would() {
+        let sets = [
+            "traffic.mode=off",
+            "demand.shared_share=0.2",
+            "update_interval_s=240",
+            "demand.start=07:50",
+            "demand.end = \"08:00\"",
+            "name=2024",
+            "fleet.nodes=[0, 1, 2, 3, 4]",
+            "merge_weight=savings",
+            "matcher.options.max_candidates=5",
+        ];
+        let s = Scenario::from_file(Path::new("s.toml"), file(), &sets).unwrap();
+        assert_eq!(s.traffic.mode, TrafficMode::Off);
+        assert_eq!(s.demand.shared_share.map(|x| (x - 0.2).abs() < 1e-12), Some(true));
+        assert_eq!(s.update_interval_s, 240);
+        assert_eq!(s.loading_window(), (28_200, 28_800));
+        assert_eq!(s.name, "2024");
+        assert_eq!(s.fleet.nodes, vec![0, 1, 2, 3, 4]);
+        // Matcher options stay strings, as `--set` always gave them.
+        assert_eq!(s.matcher.options.get("merge_weight"), Some(&toml::Value::String("savings".into())));
+        assert_eq!(s.matcher.options.get("max_candidates"), Some(&toml::Value::String("5".into())));
+        assert_eq!(s.settings().get("merge_weight"), Some("savings"));
+    }
+
+    #[test]
+    fn bad_set_items_name_the_key_and_the_problem() {
+        for (sets, fragments) in [
+            (&["fleet.sise=3"][..], &["--set fleet.sise", "unknown field `sise`"][..]),
+            (&["traffic.modus=off"], &["--set traffic.modus", "unknown field"]),
+            (&["fleet.size=many"], &["--set fleet.size", "expected usize"]),
+            (&["seed=-1"], &["--set seed", "invalid"]),
+            (&["traffic.mode=jam"], &["--set traffic.mode", "jam"]),
+            (&["update_interval_s=0"], &["--set update_interval_s", "0 is outside 1..=3600"]),
+            (&["demand.shared_share=1.5"], &["--set demand.shared_share", "1.5 is outside [0, 1]"]),
+            (&["fleet.size.x=1"], &["--set fleet.size.x", "fleet.size is a value"]),
+            (&["fleet..size=1"], &["--set fleet..size", "empty key"]),
+            (&["seed"], &["--set", "'seed' is not KEY=VALUE"]),
+            (&["merge_weight=heaviest"], &["--set merge_weight", "'heaviest' is not one of"]),
+            (&["matcher.algo=magic"], &["--set matcher.algo", "unknown algorithm 'magic'"]),
+        ] {
+            let e = set_error(sets);
+            assert!(e.contains("s.toml"), "{sets:?}: {e}");
+            for f in fragments {
+                assert!(e.contains(f), "{sets:?}: {e} lacks {f}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_file_form_serializes_as_before_and_reads_back() {
+        let s = Scenario::parse(Path::new("s.toml"), MINIMAL).unwrap();
+        let json = serde_json::to_string(&s).unwrap();
+        assert_eq!(json, serde_json::to_string(s.file()).unwrap());
+        assert!(!json.contains("nodes") && json.contains("\"update_interval_s\":30"), "{json}");
+        let back: Scenario = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, s);
+        let bad = json.replace("\"update_interval_s\":30", "\"update_interval_s\":0");
+        assert!(serde_json::from_str::<Scenario>(&bad).unwrap_err().to_string().contains("update_interval_s"));
     }
 }

@@ -12,7 +12,7 @@
 
 use crate::sim::events::{CsvDemand, EndReason};
 use crate::sim::scenario::MatcherSection;
-use crate::sim::Scenario;
+use crate::sim::{Scenario, ScenarioFile};
 use crate::study::paper_stats::{algo_rank, option_list, stats_over, Indicator};
 use crate::study::stats::MeanCi;
 use crate::study::sweep::RunRecord;
@@ -96,8 +96,8 @@ pub struct Setting {
     /// The scenario names of its runs, by fleet size then name, each once.
     pub scenario_names: Vec<String>,
     /// The scenario the runs share: `name` empty, `seed` 0, `fleet.size` 0, no start nodes, the default
-    /// matcher.
-    pub scenario: Scenario,
+    /// matcher (a file form: a fleet of 0 is not a scenario to run).
+    pub scenario: ScenarioFile,
     /// Its fleet sizes, sorted.
     pub fleets: Vec<usize>,
     /// What its request CSV held (`demand.requests_csv`; the same for every run of the setting).
@@ -107,8 +107,8 @@ pub struct Setting {
 }
 
 /// `scenario` with what varies within a setting set aside.
-fn setting_key(scenario: &Scenario) -> Scenario {
-    let mut s = scenario.clone();
+fn setting_key(scenario: &Scenario) -> ScenarioFile {
+    let mut s = scenario.file().clone();
     s.name.clear();
     s.seed = 0;
     s.fleet.size = 0;
@@ -143,7 +143,7 @@ fn plain_name(s: &str) -> bool {
 /// The settings of `records` (a sweep's finished runs, in id order), in the order of their first run.
 /// O(records · settings + records · log records).
 pub fn fleet_curves(records: &[RunRecord]) -> Vec<Setting> {
-    let mut groups: Vec<(Scenario, Vec<&RunRecord>)> = Vec::new();
+    let mut groups: Vec<(ScenarioFile, Vec<&RunRecord>)> = Vec::new();
     for r in records {
         let key = setting_key(&r.spec.scenario);
         match groups.iter_mut().find(|(k, _)| *k == key) {
@@ -215,7 +215,7 @@ fn point(fleet: usize, mut runs: Vec<&RunRecord>) -> FleetPoint {
 /// The setting as `(what, value)` rows: network, demand (source, trips, shared share, window; for a
 /// request CSV what `csv` says it held), capacity, Δ, f, dwell, traffic (mode, background, capacity
 /// factors) and the end cap.
-pub fn describe(s: &Scenario, csv: Option<&CsvDemand>) -> Vec<(String, String)> {
+pub fn describe(s: &ScenarioFile, csv: Option<&CsvDemand>) -> Vec<(String, String)> {
     let d = &s.demand;
     let demand = if let Some(file) = &d.requests_csv {
         let counts = csv.map_or_else(String::new, |c| {
@@ -298,9 +298,10 @@ mod tests {
         cap: u32,
         service: f64,
     ) -> RunRecord {
-        let mut scenario = b.0.clone();
-        (scenario.name, scenario.seed, scenario.fleet.size, scenario.fleet.capacity) = (name.into(), seed, fleet, cap);
-        scenario.matcher.algo = algo.into();
+        let mut file = b.0.file().clone();
+        (file.name, file.seed, file.fleet.size, file.fleet.capacity) = (name.into(), seed, fleet, cap);
+        file.matcher.algo = algo.into();
+        let scenario = file.validate().expect("a valid variant");
         let mut summary = b.1.clone();
         summary.service_rate = service;
         summary.updates_cut = usize::from(seed == 2);

@@ -14,7 +14,7 @@
 //! own (`flow_capacity_factor = 1`: the factor 0.44 calibrates `downtown` only).
 
 use crate::sim::scenario::OdModel;
-use crate::sim::Scenario;
+use crate::sim::{Scenario, ScenarioFile};
 use crate::study::sweep::{Grid, GridGroup, RunSpec};
 use crate::Error;
 use std::collections::BTreeMap;
@@ -153,7 +153,7 @@ pub fn scenario(cfg: &PaperConfig, file: &str) -> Result<Scenario, Error> {
         .iter()
         .find(|(f, _)| *f == file)
         .ok_or_else(|| Error::internal("reproduce paper", format!("no built-in scenario '{file}'")))?;
-    let mut s = Scenario::parse(Path::new(file), text)?;
+    let mut s = ScenarioFile::parse(Path::new(file), text)?;
     let mut scale = 1.0;
     if let Some((net, nodes, has_od)) = &cfg.network {
         scale = *nodes as f64 / PAPER_NODES as f64;
@@ -170,8 +170,7 @@ pub fn scenario(cfg: &PaperConfig, file: &str) -> Result<Scenario, Error> {
         s.demand.trips = s.demand.trips.map(|t| (t * scale).round());
         s.fleet.size = ((s.fleet.size as f64 * scale).round() as usize).max(1);
     }
-    s.validate().map_err(|e| e.in_file(file))?;
-    Ok(s)
+    s.validate().map_err(|e| e.in_file(file))
 }
 
 /// The runs of the reproduction.

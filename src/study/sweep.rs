@@ -206,7 +206,7 @@ impl Grid {
                             _ => String::new(),
                         };
                         // The algorithm and options are checked once; the seed changes nothing they check.
-                        let mut configured = base.clone();
+                        let mut configured = base.file().clone();
                         configured.matcher.algo = algo.clone();
                         for (k, v) in set.iter().filter(|(k, _)| k.as_str() != "label") {
                             configured.matcher.options.insert(k.clone(), v.clone());
@@ -215,10 +215,10 @@ impl Grid {
                             "group[{g}] ({file}, {algo}{})",
                             if label.is_empty() { String::new() } else { format!(", {label}") }
                         );
-                        configured.validate().map_err(|e| e.within(field.clone()))?;
-                        crate::sim::scenario_matcher(&configured).map_err(|e| e.within(field.clone()))?;
+                        // Validation builds the matcher, which checks the options.
+                        let configured = configured.validate().map_err(|e| e.within(field.clone()))?;
                         for &seed in group.seeds.as_ref().unwrap_or(&self.seeds) {
-                            let scenario = Scenario { seed, ..configured.clone() };
+                            let scenario = configured.clone().with_seed(seed);
                             let id = run_id(&name, algo, &label, seed);
                             if !ids.insert(id.clone()) {
                                 return Err(Error::invalid(field, format!("run '{id}' appears twice in the grid")));

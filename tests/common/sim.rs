@@ -159,7 +159,7 @@ pub fn invariants(events: &[Event], net: &RoadNetwork) -> Vec<String> {
         return vec!["the last event is not 'end'".into()];
     };
     let capacity = scenario.fleet.capacity;
-    let (start, end) = scenario.loading_window().unwrap();
+    let (start, end) = scenario.loading_window();
     let mut revealed: BTreeMap<u32, Revealed> = BTreeMap::new();
     let mut trace: BTreeMap<u32, Trace> = BTreeMap::new();
     // Each vehicle's node (where it stands or the end of its last link) and load.

@@ -279,7 +279,8 @@ fn every_matcher_solution_passes_check() {
     let inst = generate(d, "instance.json", &args);
     let instance = read(&inst);
     assert!(!assigned(&instance).is_empty(), "the batch has assigned, not yet picked-up requests");
-    for algo in ["gmomatch", "simonetto", "alonso-mora", "exact", "status-quo"] {
+    // Every algorithm of the library's list (the same as `--algo`'s, as the test below checks).
+    for algo in ridematch::matching::Algorithm::ALL.map(|a| a.name()) {
         let sol = d.join(format!("{algo}.json"));
         ok(&["solve", "--instance", s(&inst), "--algo", algo, "--out", s(&sol)]);
         let solution = read(&sol);
@@ -481,4 +482,19 @@ fn network_writes_its_links_as_csv() {
     let bad = dir.path().join("no/such/links.csv");
     let stderr = exits(2, &["network", "--network", "grid:3x4", "--links-csv", s(&bad)]);
     assert!(stderr.contains("links.csv"), "{stderr}");
+}
+
+/// Issue 20: `--algo` lists exactly the library's `Algorithm`s (so `every_matcher_solution_passes_check`
+/// runs every one the CLI offers).
+#[test]
+fn the_algo_list_is_the_library_enum() {
+    use ridematch::matching::Algorithm;
+    let r = ridematch(&["solve", "--instance", "x.json", "--algo", "nope"]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains(&format!("[possible values: {}]", Algorithm::names())), "{err}");
+    let help = ok(&["simulate", "--help"]);
+    for a in Algorithm::ALL {
+        assert!(help.contains(&format!("- {}:", a.name())), "{help}");
+    }
 }

@@ -115,6 +115,52 @@ fn bad_set_items_are_refused() {
     refused(VALID, &["--set", "cost=fastest-ever"], &["cost", "fastest-ever"]);
 }
 
+/// Issue 20: `--set` reaches every scenario key, checked like the file, and names `--set KEY`.
+#[test]
+fn set_items_of_scenario_keys_are_checked_like_the_file() {
+    refused(VALID, &["--set", "fleet.capacity=two"], &["--set fleet.capacity", "expected u32"]);
+    refused(VALID, &["--set", "traffic.modus=off"], &["--set traffic.modus", "unknown field `modus`"]);
+    refused(VALID, &["--set", "traffic.queue.stuck=5"], &["--set traffic.queue.stuck", "unknown field"]);
+    refused(VALID, &["--set", "update_interval_s=0"], &["--set update_interval_s", "0 is outside 1..=3600"]);
+    refused(VALID, &["--set", "traffic.flow_capacity_factor=0"], &["--set traffic.flow_capacity_factor", "(0, 1000]"]);
+    refused(VALID, &["--set", "demand.start=7:45"], &["--set demand.start", "HH:MM"]);
+    refused(VALID, &["--set", "fleet.nodes=[]"], &["--set fleet.nodes", "empty list"]);
+    refused(VALID, &["--set", "merge_weight=heavy"], &["--set merge_weight", "'heavy' is not one of"]);
+    refused(
+        VALID,
+        &["--set", "matcher.options.max_candidates=0"],
+        &["--set matcher.options.max_candidates", "from 1 to"],
+    );
+}
+
+/// Issue 20, defect 8: an explicit empty start-node list with a fleet was accepted.
+#[test]
+fn an_empty_start_node_list_is_refused() {
+    refused(&with("nodes = [4]", "nodes = []"), &[], &["fleet.nodes (line 22", "empty list"]);
+}
+
+#[test]
+fn set_items_change_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("ok.toml");
+    std::fs::write(&sc, VALID).unwrap();
+    let out = dir.path().join("out");
+    let sets = ["update_interval_s=60", "traffic.mode=bpr", "fleet.capacity=3", "merge_weight=savings"];
+    let mut args = vec!["simulate", "--scenario", s(&sc), "--out", s(&out), "--events"];
+    for set in &sets {
+        args.extend(["--set", set]);
+    }
+    let r = ridematch(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let log = std::fs::read_to_string(out.join("events.jsonl")).unwrap();
+    let start: serde_json::Value = serde_json::from_str(log.lines().next().unwrap()).unwrap();
+    let scenario = &start["scenario"];
+    assert_eq!(scenario["update_interval_s"], 60, "{scenario}");
+    assert_eq!(scenario["traffic"]["mode"], "bpr", "{scenario}");
+    assert_eq!(scenario["fleet"]["capacity"], 3, "{scenario}");
+    assert_eq!(scenario["matcher"]["options"]["merge_weight"], "savings", "{scenario}");
+}
+
 #[test]
 fn an_unknown_algorithm_is_refused() {
     refused(&with("[fleet]", "[matcher]\nalgo = \"magic\"\n[fleet]"), &[], &["matcher.algo", "magic"]);

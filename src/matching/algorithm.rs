@@ -79,7 +79,11 @@ impl Algorithm {
                 Box::new(alonso_mora::AlonsoMora::new(alonso_mora::AlonsoMoraConfig::from_settings(settings)?))
             }
             Algorithm::StatusQuo => {
-                settings.reject_unknown(&[])?;
+                /// The status quo has no option.
+                #[derive(serde::Deserialize)]
+                #[serde(deny_unknown_fields)]
+                struct NoOptions {}
+                settings.options::<NoOptions>()?;
                 Box::new(StatusQuo)
             }
         })

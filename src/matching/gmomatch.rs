@@ -2,6 +2,7 @@
 //! request–vehicle assignment) and Step 2 (maximum-weight matching on the vehicle graph to merge
 //! riders), until no request is left or Step 1 finds no feasible link.
 
+use super::settings::{Limit, Number, Switch};
 use super::step1::{self, ExactRule, Fleet, LinkSpec, Reach};
 use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXHAUSTIVE_PASSENGERS};
 use crate::model::{Instance, RequestId, Seconds, VehicleId};
@@ -86,48 +87,38 @@ impl Default for GmoConfig {
     }
 }
 
-/// The settings keys GmoMatch reads.
-pub const SETTINGS: [&str; 8] = [
-    "cost",
-    "merge_weight",
-    "step1",
-    "occupancy",
-    "exhaustive_max_passengers",
-    "max_candidates",
-    "step2",
-    "max_iterations",
-];
+/// GMOMatch's options as `--set` gives them (each documented on [`GmoConfig`]'s field of that name);
+/// an unknown key is refused.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GmoOptions {
+    cost: Option<CostMode>,
+    merge_weight: Option<MergeWeight>,
+    step1: Option<Step1Solver>,
+    occupancy: Option<Occupancy>,
+    exhaustive_max_passengers: Option<Number<0, { MAX_EXHAUSTIVE_PASSENGERS as u64 }>>,
+    max_candidates: Option<Limit<{ MAX_COUNT as u64 }>>,
+    step2: Option<Switch>,
+    max_iterations: Option<Limit<{ MAX_COUNT as u64 }>>,
+}
 
 impl GmoConfig {
-    /// Reads the settings; unknown keys and values are errors.
+    /// Reads the settings over the defaults; unknown keys and values are errors.
+    ///
+    /// # Errors
+    /// As [`Settings::options`].
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
-        s.reject_unknown(&SETTINGS)?;
+        let o: GmoOptions = s.options()?;
         let d = GmoConfig::default();
         Ok(GmoConfig {
-            cost: match s.choice("cost", &["total", "marginal"], "total")? {
-                "total" => CostMode::Total,
-                _ => CostMode::Marginal,
-            },
-            merge_weight: match s.choice("merge_weight", &["max-cardinality", "savings"], "max-cardinality")? {
-                "max-cardinality" => MergeWeight::MaxCardinality,
-                _ => MergeWeight::Savings,
-            },
-            step1: match s.choice("step1", &["hungarian", "lp"], "hungarian")? {
-                "hungarian" => Step1Solver::Hungarian,
-                _ => Step1Solver::Lp,
-            },
-            occupancy: match s.choice("occupancy", &["count", "timeline"], "count")? {
-                "count" => Occupancy::Count,
-                _ => Occupancy::Timeline,
-            },
-            exhaustive_max_passengers: s.number(
-                "exhaustive_max_passengers",
-                d.exhaustive_max_passengers,
-                0..=MAX_EXHAUSTIVE_PASSENGERS,
-            )?,
-            max_candidates: s.limit("max_candidates", None, MAX_COUNT)?,
-            step2: s.choice("step2", &["on", "off"], "on")? == "on",
-            max_iterations: s.limit("max_iterations", None, MAX_COUNT)?,
+            cost: o.cost.unwrap_or(d.cost),
+            merge_weight: o.merge_weight.unwrap_or(d.merge_weight),
+            step1: o.step1.unwrap_or(d.step1),
+            occupancy: o.occupancy.unwrap_or(d.occupancy),
+            exhaustive_max_passengers: o.exhaustive_max_passengers.map_or(d.exhaustive_max_passengers, Number::get),
+            max_candidates: o.max_candidates.map_or(d.max_candidates, |l| l.0),
+            step2: o.step2.map_or(d.step2, Switch::on),
+            max_iterations: o.max_iterations.map_or(d.max_iterations, |l| l.0),
         })
     }
 

@@ -17,7 +17,8 @@ pub use algorithm::Algorithm;
 pub use step1::{ExactRule, Reach};
 
 pub use settings::{
-    Settings, MAX_COLUMNS, MAX_COUNT, MAX_EXACT_STOPS, MAX_EXHAUSTIVE_PASSENGERS, MAX_ROUNDS, MAX_SECONDS,
+    Limit, Number, OptionError, Secs, Settings, Switch, MAX_COLUMNS, MAX_COUNT, MAX_EXACT_STOPS,
+    MAX_EXHAUSTIVE_PASSENGERS, MAX_ROUNDS, MAX_SECONDS,
 };
 
 use crate::check::solution_from_plans;

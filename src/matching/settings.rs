@@ -2,9 +2,11 @@
 
 use crate::error::clip;
 use crate::Error;
+use serde::de::{self, DeserializeOwned, IntoDeserializer, Visitor};
+use serde::Deserialize;
+use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::fmt;
-use std::ops::RangeInclusive;
 
 /// The largest count a `--set` limit accepts (candidates, iterations, trips, caps): large enough to
 /// mean "no limit in practice", small enough that no option can ask for unbounded work.
@@ -22,8 +24,8 @@ pub const MAX_SECONDS: f64 = 86_400.0;
 /// The largest column or arc cap of the exact solver.
 pub const MAX_COLUMNS: usize = 10_000_000;
 
-/// Key–value settings, parsed from `key=value` strings. Each matcher reads the keys it knows and
-/// rejects the rest.
+/// Key–value settings, parsed from `key=value` strings. Each matcher deserialises its options from
+/// them ([`Settings::options`]), refusing unknown keys.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Settings {
     values: BTreeMap<String, String>,
@@ -56,90 +58,217 @@ impl Settings {
     pub fn get(&self, key: &str) -> Option<&str> {
         self.values.get(key).map(String::as_str)
     }
+}
 
-    /// The value of `key` as one of `choices`, or `default`.
-    pub fn choice<'a>(&self, key: &str, choices: &[&'a str], default: &'a str) -> Result<&'a str, Error> {
-        match self.get(key) {
-            None => Ok(default),
-            Some(v) => choices.iter().find(|c| **c == v).copied().ok_or_else(|| {
-                Error::invalid(format!("--set {key}"), format!("'{}' is not one of {}", clip(v), choices.join(", ")))
-            }),
+impl Settings {
+    /// The settings as a matcher's options `T`: a struct of `Option` fields with
+    /// `#[serde(deny_unknown_fields)]`, one per key, each value read from its text (enums by their serde
+    /// names, numbers and limits through [`Number`], [`Limit`], [`Secs`], [`Switch`]).
+    ///
+    /// # Errors
+    /// A key `T` does not have (`--set KEY: unknown setting (known: …)`), or a value it refuses
+    /// (`--set KEY: 'v' is not one of …`, `… is out of range (allowed: …)`).
+    pub fn options<T: DeserializeOwned>(&self) -> Result<T, Error> {
+        let key = Cell::new(None);
+        T::deserialize(OptionsDe { iter: self.values.iter(), value: None, key: &key }).map_err(|e| match key.get() {
+            Some(k) => Error::invalid(format!("--set {}", clip(k)), e.0),
+            None => Error::invalid("--set", e.0),
+        })
+    }
+}
+
+/// The error of [`Settings::options`], worded as `--set` reports it.
+#[derive(Debug)]
+pub struct OptionError(String);
+
+impl fmt::Display for OptionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for OptionError {}
+
+impl de::Error for OptionError {
+    fn custom<T: fmt::Display>(msg: T) -> Self {
+        OptionError(msg.to_string())
+    }
+
+    fn unknown_variant(variant: &str, expected: &'static [&'static str]) -> Self {
+        OptionError(format!("'{}' is not one of {}", clip(variant), expected.join(", ")))
+    }
+
+    fn unknown_field(_field: &str, expected: &'static [&'static str]) -> Self {
+        OptionError(if expected.is_empty() {
+            "this algorithm has no settings".to_string()
+        } else {
+            format!("unknown setting (known: {})", expected.join(", "))
+        })
+    }
+}
+
+/// The settings as a map from key to text.
+struct OptionsDe<'a, 'k> {
+    iter: std::collections::btree_map::Iter<'a, String, String>,
+    value: Option<&'a str>,
+    key: &'k Cell<Option<&'a str>>,
+}
+
+impl<'de> de::Deserializer<'de> for OptionsDe<'_, '_> {
+    type Error = OptionError;
+
+    fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, OptionError> {
+        visitor.visit_map(self)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf option unit
+        unit_struct newtype_struct seq tuple tuple_struct map struct enum identifier ignored_any
+    }
+}
+
+impl<'de> de::MapAccess<'de> for OptionsDe<'_, '_> {
+    type Error = OptionError;
+
+    fn next_key_seed<K: de::DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, OptionError> {
+        let Some((k, v)) = self.iter.next() else { return Ok(None) };
+        self.key.set(Some(k));
+        self.value = Some(v);
+        seed.deserialize(k.as_str().into_deserializer()).map(Some)
+    }
+
+    fn next_value_seed<V: de::DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, OptionError> {
+        seed.deserialize(TextDe(self.value.take().unwrap_or_default()))
+    }
+}
+
+/// One setting's text: a string, an enum's variant name, `Some` of itself, `true` or `false`.
+struct TextDe<'a>(&'a str);
+
+impl<'de> de::Deserializer<'de> for TextDe<'_> {
+    type Error = OptionError;
+
+    fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, OptionError> {
+        visitor.visit_str(self.0)
+    }
+
+    fn deserialize_option<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, OptionError> {
+        visitor.visit_some(self)
+    }
+
+    fn deserialize_bool<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, OptionError> {
+        match self.0 {
+            "false" => visitor.visit_bool(false),
+            "true" => visitor.visit_bool(true),
+            v => Err(OptionError(format!("'{}' is not one of false, true", clip(v)))),
         }
     }
 
-    /// The value of `key` parsed as `T` and within `range`, or `default`. Every numeric setting has a
-    /// documented range, checked here, so that no option can ask for unbounded work.
-    ///
-    /// # Errors
-    /// A value that does not parse or lies outside `range`.
-    pub fn number<T>(&self, key: &str, default: T, range: RangeInclusive<T>) -> Result<T, Error>
-    where
-        T: std::str::FromStr + PartialOrd + fmt::Display + Copy,
-    {
-        match self.get(key) {
-            None => Ok(default),
-            Some(v) => {
-                let x: T = v.parse().map_err(|_| {
-                    Error::invalid(format!("--set {key}"), format!("'{}' is not a valid number", clip(v)))
-                })?;
-                if range.contains(&x) {
-                    Ok(x)
-                } else {
-                    Err(Error::invalid(
-                        format!("--set {key}"),
-                        format!("'{}' is out of range (allowed: {} to {})", clip(v), range.start(), range.end()),
-                    ))
-                }
+    fn deserialize_enum<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _variants: &'static [&'static str],
+        visitor: V,
+    ) -> Result<V::Value, OptionError> {
+        visitor.visit_enum(self.0.into_deserializer())
+    }
+
+    fn deserialize_newtype_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value, OptionError> {
+        visitor.visit_newtype_struct(self)
+    }
+
+    serde::forward_to_deserialize_any! {
+        i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf unit unit_struct seq
+        tuple tuple_struct map struct identifier ignored_any
+    }
+}
+
+/// Reads a setting's text with `parse` (a `String`'s visitor).
+fn text<'de, D: de::Deserializer<'de>, T>(d: D, parse: impl FnOnce(&str) -> Result<T, String>) -> Result<T, D::Error> {
+    let v = String::deserialize(d)?;
+    parse(&v).map_err(de::Error::custom)
+}
+
+/// A whole number in `LO..=HI` (`'v' is not a valid number`, `'v' is out of range (allowed: LO to HI)`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Number<const LO: u64, const HI: u64>(pub u64);
+
+impl<const LO: u64, const HI: u64> Number<LO, HI> {
+    /// The value as a `usize` (every range of the settings fits).
+    pub fn get(self) -> usize {
+        usize::try_from(self.0).unwrap_or(usize::MAX)
+    }
+
+    fn parse(v: &str) -> Result<Self, String> {
+        let x: u64 = v.parse().map_err(|_| {
+            // A negative whole number is out of range rather than no number.
+            if v.strip_prefix('-').is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())) {
+                format!("'{}' is out of range (allowed: {LO} to {HI})", clip(v))
+            } else {
+                format!("'{}' is not a valid number", clip(v))
             }
+        })?;
+        if (LO..=HI).contains(&x) {
+            Ok(Number(x))
+        } else {
+            Err(format!("'{}' is out of range (allowed: {LO} to {HI})", clip(v)))
         }
     }
+}
 
-    /// The value of `key` as a limit from 1 to `max` (`unlimited` is `None`), or `default`.
-    ///
-    /// # Errors
-    /// A value that does not parse, is 0, or exceeds `max`.
-    pub fn limit(&self, key: &str, default: Option<usize>, max: usize) -> Result<Option<usize>, Error> {
-        match self.get(key) {
-            None => Ok(default),
-            Some("unlimited") => Ok(None),
-            Some(_) => self.number(key, 1usize, 1..=max).map(Some).map_err(|_| {
-                Error::invalid(format!("--set {key}"), format!("must be a whole number from 1 to {max}, or unlimited"))
-            }),
-        }
+impl<'de, const LO: u64, const HI: u64> Deserialize<'de> for Number<LO, HI> {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        text(d, Self::parse)
     }
+}
 
-    /// The value of `key` as a positive number of seconds up to `max` (`unlimited` is `None`), or
-    /// `default`.
-    ///
-    /// # Errors
-    /// A value that does not parse, is not positive, or exceeds `max`.
-    pub fn seconds(&self, key: &str, default: Option<f64>, max: f64) -> Result<Option<f64>, Error> {
-        match self.get(key) {
-            None => Ok(default),
-            Some("unlimited") => Ok(None),
-            Some(v) => match v.parse::<f64>() {
-                Ok(t) if t.is_finite() && t > 0.0 && t <= max => Ok(Some(t)),
-                _ => Err(Error::invalid(
-                    format!("--set {key}"),
-                    format!("'{}' must be a positive number of seconds up to {max}, or unlimited", clip(v)),
-                )),
-            },
-        }
+/// A limit from 1 to `MAX`, or `unlimited` (`None`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limit<const MAX: u64>(pub Option<usize>);
+
+impl<'de, const MAX: u64> Deserialize<'de> for Limit<MAX> {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        text(d, |v| match v {
+            "unlimited" => Ok(Limit(None)),
+            v => Number::<1, MAX>::parse(v)
+                .map(|n| Limit(Some(n.get())))
+                .map_err(|_| format!("must be a whole number from 1 to {MAX}, or unlimited")),
+        })
     }
+}
 
-    /// Fails on any key not in `known`.
-    pub fn reject_unknown(&self, known: &[&str]) -> Result<(), Error> {
-        match self.values.keys().find(|k| !known.contains(&k.as_str())) {
-            None => Ok(()),
-            Some(k) => Err(Error::invalid(
-                format!("--set {}", clip(k)),
-                if known.is_empty() {
-                    "this algorithm has no settings".to_string()
-                } else {
-                    format!("unknown setting (known: {})", known.join(", "))
-                },
-            )),
-        }
+/// A positive number of seconds up to [`MAX_SECONDS`], or `unlimited` (`None`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Secs(pub Option<f64>);
+
+impl<'de> Deserialize<'de> for Secs {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        text(d, |v| match (v, v.parse::<f64>()) {
+            ("unlimited", _) => Ok(Secs(None)),
+            (_, Ok(t)) if t.is_finite() && t > 0.0 && t <= MAX_SECONDS => Ok(Secs(Some(t))),
+            _ => Err(format!("'{}' must be a positive number of seconds up to {MAX_SECONDS}, or unlimited", clip(v))),
+        })
+    }
+}
+
+/// `on` or `off`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Switch {
+    /// On.
+    On,
+    /// Off.
+    Off,
+}
+
+impl Switch {
+    /// Whether it is on.
+    pub fn on(self) -> bool {
+        self == Switch::On
     }
 }
 
@@ -154,24 +283,69 @@ mod tests {
     #[test]
     fn numbers_outside_their_range_are_refused() {
         // Issue 13, defect 3: `exhaustive_max_passengers=8` ran past 30 s on a 2-vehicle batch.
-        let s = set(&["exhaustive_max_passengers=8"]);
-        let e = s.number("exhaustive_max_passengers", 2usize, 0..=MAX_EXHAUSTIVE_PASSENGERS).unwrap_err();
+        let e =
+            crate::matching::gmomatch::GmoConfig::from_settings(&set(&["exhaustive_max_passengers=8"])).unwrap_err();
         assert!(e.to_string().contains("out of range (allowed: 0 to 4)"), "{e}");
-        assert_eq!(set(&["k=4"]).number("k", 2usize, 0..=4).unwrap(), 4);
-        assert_eq!(set(&[]).number("k", 2usize, 0..=4).unwrap(), 2);
-        assert!(set(&["k=-1"]).number("k", 2usize, 0..=4).is_err());
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Opts {
+        n: Option<Number<0, 4>>,
+        l: Option<Limit<10>>,
+        t: Option<Secs>,
+        s: Option<Switch>,
+        b: Option<bool>,
+    }
+
+    fn opts(items: &[&str]) -> Result<Opts, String> {
+        set(items).options::<Opts>().map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn options_are_read_by_serde_with_the_set_wording() {
+        let o = opts(&["n=4", "l=unlimited", "t=1.5", "s=off", "b=true"]).unwrap();
+        assert_eq!(
+            (o.n.map(Number::get), o.l, o.s.map(Switch::on), o.b),
+            (Some(4), Some(Limit(None)), Some(false), Some(true))
+        );
+        assert!(o.t.and_then(|t| t.0).is_some_and(|t| (t - 1.5).abs() < 1e-12));
+        assert!(opts(&[]).unwrap().n.is_none());
+        for (item, msg) in [
+            ("n=5", "--set n: '5' is out of range (allowed: 0 to 4)"),
+            ("n=-1", "--set n: '-1' is out of range (allowed: 0 to 4)"),
+            ("n=x", "--set n: 'x' is not a valid number"),
+            ("l=0", "--set l: must be a whole number from 1 to 10, or unlimited"),
+            ("t=0", "--set t: '0' must be a positive number of seconds up to 86400, or unlimited"),
+            ("s=yes", "--set s: 'yes' is not one of on, off"),
+            ("b=1", "--set b: '1' is not one of false, true"),
+            ("bogus=1", "--set bogus: unknown setting (known: n, l, t, s, b)"),
+        ] {
+            assert_eq!(opts(&[item]).unwrap_err(), msg, "{item}");
+        }
     }
 
     #[test]
     fn limits_and_seconds_have_bounds() {
-        assert_eq!(set(&["k=unlimited"]).limit("k", Some(3), 10).unwrap(), None);
-        assert_eq!(set(&["k=10"]).limit("k", None, 10).unwrap(), Some(10));
-        for bad in ["k=0", "k=11", "k=x"] {
-            assert!(set(&[bad]).limit("k", None, 10).is_err(), "{bad}");
+        assert_eq!(opts(&["l=unlimited"]).unwrap().l, Some(Limit(None)));
+        assert_eq!(opts(&["l=10"]).unwrap().l, Some(Limit(Some(10))));
+        for bad in ["l=0", "l=11", "l=x", "l=-1"] {
+            assert!(opts(&[bad]).is_err(), "{bad}");
         }
-        assert_eq!(set(&["t=1.5"]).seconds("t", None, 60.0).unwrap(), Some(1.5));
-        for bad in ["t=0", "t=-1", "t=61", "t=NaN", "t=inf"] {
-            assert!(set(&[bad]).seconds("t", None, 60.0).is_err(), "{bad}");
+        for bad in ["t=0", "t=-1", "t=86401", "t=NaN", "t=inf"] {
+            assert!(opts(&[bad]).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn no_options_means_none_accepted() {
+        #[derive(Debug, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct None_ {}
+        assert!(set(&[]).options::<None_>().is_ok());
+        assert_eq!(
+            set(&["k=1"]).options::<None_>().unwrap_err().to_string(),
+            "--set k: this algorithm has no settings"
+        );
     }
 }

@@ -4,6 +4,7 @@
 
 use super::gmomatch::{LinkRecord, Occupancy};
 use super::rebalance::rebalance;
+use super::settings::{Limit, Number, Switch};
 use super::step1::{self, AssignSolver, ExactRule, Fleet, LinkSpec, Reach};
 use super::{
     Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXACT_STOPS, MAX_EXHAUSTIVE_PASSENGERS, MAX_ROUNDS,
@@ -98,69 +99,62 @@ pub fn paper_config() -> SimonettoConfig {
     }
 }
 
-/// The settings keys Simonetto reads.
-pub const SETTINGS: [&str; 10] = [
-    "preset",
-    "cost",
-    "context",
-    "max_candidates",
-    "max_plan_stops",
-    "max_exact_stops",
-    "exhaustive_max_passengers",
-    "occupancy",
-    "rounds",
-    "rebalancing",
-];
+/// `preset`: the configuration the other keys change.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum Preset {
+    /// [`SimonettoConfig::default`].
+    Standalone,
+    /// [`paper_config`].
+    Paper,
+}
+
+/// Simonetto's options as `--set` gives them (each documented on [`SimonettoConfig`]'s field of that
+/// name; `max_exact_stops` and `exhaustive_max_passengers` set `exact`); an unknown key is refused.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SimonettoOptions {
+    preset: Option<Preset>,
+    cost: Option<SimonettoCost>,
+    context: Option<Reach>,
+    max_candidates: Option<Limit<{ MAX_COUNT as u64 }>>,
+    max_plan_stops: Option<Limit<{ MAX_COUNT as u64 }>>,
+    max_exact_stops: Option<Number<0, { MAX_EXACT_STOPS as u64 }>>,
+    exhaustive_max_passengers: Option<Number<0, { MAX_EXHAUSTIVE_PASSENGERS as u64 }>>,
+    occupancy: Option<Occupancy>,
+    rounds: Option<Number<1, { MAX_ROUNDS as u64 }>>,
+    rebalancing: Option<Switch>,
+}
 
 impl SimonettoConfig {
     /// Reads the settings: `preset = standalone|paper` first, then the other keys override it.
+    ///
+    /// # Errors
+    /// As [`Settings::options`], or both `max_exact_stops` and `exhaustive_max_passengers`.
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
-        s.reject_unknown(&SETTINGS)?;
-        let mut c = match s.choice("preset", &["standalone", "paper"], "standalone")? {
-            "paper" => paper_config(),
-            _ => SimonettoConfig::default(),
+        let o: SimonettoOptions = s.options()?;
+        let mut c = match o.preset.unwrap_or(Preset::Standalone) {
+            Preset::Paper => paper_config(),
+            Preset::Standalone => SimonettoConfig::default(),
         };
-        if let Some(cost) = s.get("cost") {
-            c.cost = match s.choice("cost", &["delay", "drive", "duration", "total"], cost)? {
-                "delay" => SimonettoCost::Delay,
-                "drive" => SimonettoCost::Drive,
-                "duration" => SimonettoCost::Duration,
-                _ => SimonettoCost::Total,
-            };
-        }
-        if s.get("context").is_some() {
-            c.context = match s.choice("context", &["anchor", "now"], "anchor")? {
-                "now" => Reach::FromNow,
-                _ => Reach::FromAnchor,
-            };
-        }
-        c.max_candidates = s.limit("max_candidates", c.max_candidates, MAX_COUNT)?;
-        c.max_plan_stops = s.limit("max_plan_stops", c.max_plan_stops, MAX_COUNT)?;
-        match (s.get("max_exact_stops"), s.get("exhaustive_max_passengers")) {
+        c.cost = o.cost.unwrap_or(c.cost);
+        c.context = o.context.unwrap_or(c.context);
+        c.max_candidates = o.max_candidates.map_or(c.max_candidates, |l| l.0);
+        c.max_plan_stops = o.max_plan_stops.map_or(c.max_plan_stops, |l| l.0);
+        c.exact = match (o.max_exact_stops, o.exhaustive_max_passengers) {
             (Some(_), Some(_)) => {
                 return Err(Error::invalid(
                     "--set max_exact_stops",
                     "give either max_exact_stops or exhaustive_max_passengers, not both",
                 ))
             }
-            (Some(_), None) => c.exact = ExactRule::Stops(s.number("max_exact_stops", 8, 0..=MAX_EXACT_STOPS)?),
-            (None, Some(_)) => {
-                c.exact =
-                    ExactRule::Passengers(s.number("exhaustive_max_passengers", 2, 0..=MAX_EXHAUSTIVE_PASSENGERS)?)
-            }
-            (None, None) => {}
-        }
-        if s.get("occupancy").is_some() {
-            c.occupancy = match s.choice("occupancy", &["timeline", "count"], "timeline")? {
-                "count" => Occupancy::Count,
-                _ => Occupancy::Timeline,
-            };
-        }
-        c.rounds = s.number("rounds", c.rounds, 1..=MAX_ROUNDS)?;
-        if c.rounds == 0 {
-            return Err(Error::invalid("--set rounds", "must be at least 1"));
-        }
-        c.rebalancing = s.choice("rebalancing", &["off", "on"], if c.rebalancing { "on" } else { "off" })? == "on";
+            (Some(n), None) => ExactRule::Stops(n.get()),
+            (None, Some(n)) => ExactRule::Passengers(n.get()),
+            (None, None) => c.exact,
+        };
+        c.occupancy = o.occupancy.unwrap_or(c.occupancy);
+        c.rounds = o.rounds.map_or(c.rounds, Number::get);
+        c.rebalancing = o.rebalancing.map_or(c.rebalancing, Switch::on);
         Ok(c)
     }
 }

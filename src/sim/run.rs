@@ -90,7 +90,14 @@ pub fn scenario_matcher(scenario: &Scenario) -> Result<Box<dyn Matcher>, Error> 
         }
     }
     let settings = Settings::parse(&items).map_err(|e| Error::invalid("matcher.options", e.to_string()))?;
-    scenario.algorithm().matcher(&settings).map_err(|e| Error::invalid("matcher.algo", e.to_string()))
+    // A setting the matcher refuses is named as the scenario's option (`matcher.options.KEY`).
+    scenario.algorithm().matcher(&settings).map_err(|e| match e {
+        Error::Invalid { field, msg } => match field.strip_prefix("--set ") {
+            Some(key) => Error::invalid(format!("matcher.options.{key}"), msg),
+            None => Error::invalid("matcher.algo", format!("{field}: {msg}")),
+        },
+        e => Error::invalid("matcher.algo", e.to_string()),
+    })
 }
 
 /// The demand a scenario describes on `network`, as OD slices (for a scenario that draws its trips,

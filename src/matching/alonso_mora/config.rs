@@ -1,8 +1,8 @@
 //! Alonso-Mora's settings: a typed struct read from `--set key=value` with documented ranges, and
 //! written into the details as it is (serde).
 
-use super::SETTINGS;
-use crate::matching::{Settings, MAX_COUNT, MAX_EXACT_STOPS, MAX_SECONDS};
+use crate::matching::settings::{Limit, Number, Secs, Switch};
+use crate::matching::{Settings, MAX_COUNT, MAX_EXACT_STOPS};
 use crate::model::{Instance, VehicleId};
 use crate::routing::RouteCost;
 use crate::Error;
@@ -127,47 +127,34 @@ impl AlonsoMoraConfig {
     /// override it (so `preset=exact ilp_time_limit_s=30` is the exact configuration bounded by 30 s).
     ///
     /// # Errors
-    /// An unknown key or a bad value.
+    /// As [`Settings::options`].
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
-        s.reject_unknown(&SETTINGS)?;
-        let mut c = match s.choice("preset", &["published", "exact", "deterministic"], "published")? {
-            "exact" => Self::exact_equivalent(),
-            "deterministic" => Self::deterministic(),
-            _ => Self::default(),
+        let o: AlonsoMoraOptions = s.options()?;
+        let mut c = match o.preset.unwrap_or(Preset::Published) {
+            Preset::Exact => Self::exact_equivalent(),
+            Preset::Deterministic => Self::deterministic(),
+            Preset::Published => Self::default(),
         };
-        if s.get("cost").is_some() {
-            c.cost = match s.choice("cost", &["delay", "drive", "duration"], "delay")? {
-                "drive" => RouteCost::Drive,
-                "duration" => RouteCost::Duration,
-                _ => RouteCost::Delay,
-            };
+        if let Some(AmCost(cost)) = o.cost {
+            c.cost = cost;
         }
-        c.rv_max_vehicles_per_request =
-            s.limit("rv_max_vehicles_per_request", c.rv_max_vehicles_per_request, MAX_COUNT)?;
-        if s.get("max_trip_size") == Some("capacity") {
-            (c.trip_size_by_capacity, c.max_trip_size) = (true, None);
-        } else if s.get("max_trip_size").is_some() {
-            (c.trip_size_by_capacity, c.max_trip_size) = (false, s.limit("max_trip_size", None, MAX_COUNT)?);
-        }
-        c.max_exact_stops = s.number("max_exact_stops", c.max_exact_stops, 0..=MAX_EXACT_STOPS)?;
-        c.rtv_time_budget_s = s.seconds("rtv_time_budget_s", c.rtv_time_budget_s, MAX_SECONDS)?;
-        c.max_trips_per_vehicle = s.limit("max_trips_per_vehicle", c.max_trips_per_vehicle, MAX_COUNT)?;
-        c.ilp_time_limit_s = s.seconds("ilp_time_limit_s", c.ilp_time_limit_s, MAX_SECONDS)?;
-        c.ilp_node_limit = s.number("ilp_node_limit", c.ilp_node_limit, 1..=MAX_NODES)?;
-        c.ilp_max_columns = s.limit("ilp_max_columns", c.ilp_max_columns, MAX_COUNT)?;
-        match s.get("c_ko") {
+        c.rv_max_vehicles_per_request = o.rv_max_vehicles_per_request.map_or(c.rv_max_vehicles_per_request, |l| l.0);
+        match o.max_trip_size {
+            Some(TripSize::Capacity) => (c.trip_size_by_capacity, c.max_trip_size) = (true, None),
+            Some(TripSize::Limit(l)) => (c.trip_size_by_capacity, c.max_trip_size) = (false, l),
             None => {}
-            Some("auto") => c.c_ko = None,
-            Some(_) => c.c_ko = Some(s.number::<i64>("c_ko", 1, 1..=MAX_C_KO)?),
         }
-        c.rebalancing = s.choice("rebalancing", &["off", "on"], if c.rebalancing { "on" } else { "off" })? == "on";
-        if s.get("ilp_fixing").is_some() {
-            c.ilp_fixing = match s.choice("ilp_fixing", &["auto", "on", "off"], "auto")? {
-                "on" => Fixing::On,
-                "off" => Fixing::Off,
-                _ => Fixing::Auto,
-            };
+        c.max_exact_stops = o.max_exact_stops.map_or(c.max_exact_stops, Number::get);
+        c.rtv_time_budget_s = o.rtv_time_budget_s.map_or(c.rtv_time_budget_s, |t| t.0);
+        c.max_trips_per_vehicle = o.max_trips_per_vehicle.map_or(c.max_trips_per_vehicle, |l| l.0);
+        c.ilp_time_limit_s = o.ilp_time_limit_s.map_or(c.ilp_time_limit_s, |t| t.0);
+        c.ilp_node_limit = o.ilp_node_limit.map_or(c.ilp_node_limit, |n| n.0);
+        c.ilp_max_columns = o.ilp_max_columns.map_or(c.ilp_max_columns, |l| l.0);
+        if let Some(CKo(k)) = o.c_ko {
+            c.c_ko = k;
         }
+        c.rebalancing = o.rebalancing.map_or(c.rebalancing, Switch::on);
+        c.ilp_fixing = o.ilp_fixing.unwrap_or(c.ilp_fixing);
         Ok(c)
     }
 
@@ -189,6 +176,73 @@ impl AlonsoMoraConfig {
             fixing: self.ilp_fixing,
         }
     }
+}
+
+/// `preset`: the configuration the other keys change.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum Preset {
+    /// [`AlonsoMoraConfig::default`], the published settings.
+    Published,
+    /// [`AlonsoMoraConfig::exact_equivalent`].
+    Exact,
+    /// [`AlonsoMoraConfig::deterministic`].
+    Deterministic,
+}
+
+/// `cost`, by the names of [`route_cost`].
+#[derive(Deserialize)]
+struct AmCost(#[serde(with = "route_cost")] RouteCost);
+
+/// `max_trip_size = capacity|1..=10^7|unlimited`.
+enum TripSize {
+    Capacity,
+    Limit(Option<usize>),
+}
+
+impl<'de> Deserialize<'de> for TripSize {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = String::deserialize(d)?;
+        if v == "capacity" {
+            return Ok(TripSize::Capacity);
+        }
+        Limit::<{ MAX_COUNT as u64 }>::deserialize(serde::de::IntoDeserializer::<D::Error>::into_deserializer(v))
+            .map(|l| TripSize::Limit(l.0))
+    }
+}
+
+/// `c_ko = auto|1..=MAX_C_KO` (`auto`: `None`).
+struct CKo(Option<i64>);
+
+impl<'de> Deserialize<'de> for CKo {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = String::deserialize(d)?;
+        if v == "auto" {
+            return Ok(CKo(None));
+        }
+        Number::<1, { MAX_C_KO as u64 }>::deserialize(serde::de::IntoDeserializer::<D::Error>::into_deserializer(v))
+            .map(|n| CKo(Some(n.0 as i64)))
+    }
+}
+
+/// Alonso-Mora's options as `--set` gives them (each documented on [`AlonsoMoraConfig`]'s field of
+/// that name); an unknown key is refused.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AlonsoMoraOptions {
+    preset: Option<Preset>,
+    cost: Option<AmCost>,
+    rv_max_vehicles_per_request: Option<Limit<{ MAX_COUNT as u64 }>>,
+    max_trip_size: Option<TripSize>,
+    max_exact_stops: Option<Number<0, { MAX_EXACT_STOPS as u64 }>>,
+    rtv_time_budget_s: Option<Secs>,
+    max_trips_per_vehicle: Option<Limit<{ MAX_COUNT as u64 }>>,
+    ilp_time_limit_s: Option<Secs>,
+    ilp_node_limit: Option<Number<1, MAX_NODES>>,
+    ilp_max_columns: Option<Limit<{ MAX_COUNT as u64 }>>,
+    c_ko: Option<CKo>,
+    rebalancing: Option<Switch>,
+    ilp_fixing: Option<Fixing>,
 }
 
 /// `RouteCost` as `"delay"`, `"drive"` or `"duration"`.

@@ -32,23 +32,6 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 use travel::Travel;
 
-/// The settings keys Alonso-Mora reads.
-pub const SETTINGS: [&str; 13] = [
-    "cost",
-    "rv_max_vehicles_per_request",
-    "max_trip_size",
-    "max_exact_stops",
-    "rtv_time_budget_s",
-    "max_trips_per_vehicle",
-    "ilp_time_limit_s",
-    "ilp_node_limit",
-    "ilp_max_columns",
-    "c_ko",
-    "rebalancing",
-    "ilp_fixing",
-    "preset",
-];
-
 /// Steps 1 and 2 (§1.3–1.4): the RV graph, then every vehicle's trips, in parallel over vehicles.
 ///
 /// # Errors

@@ -21,7 +21,8 @@
 pub mod arc;
 pub mod set_packing;
 
-use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COLUMNS, MAX_SECONDS};
+use super::settings::{Number, Secs};
+use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COLUMNS};
 use crate::model::{Instance, Stop};
 use crate::routing::{check_plan, Holding, RouteCost};
 use crate::Error;
@@ -128,46 +129,25 @@ impl ExactConfig {
     /// Reads the settings documented on each field.
     ///
     /// # Errors
-    /// An unknown key, a value out of its range, or `committed_reassignable=true` with the arc
-    /// formulation.
+    /// As [`Settings::options`], or `committed_reassignable=true` with the arc formulation.
     pub fn from_settings(s: &Settings) -> Result<Self, Error> {
-        s.reject_unknown(&[
-            "formulation",
-            "objective",
-            "time_limit_s",
-            "max_columns",
-            "max_route_nodes",
-            "max_arcs",
-            "committed_reassignable",
-        ])?;
+        let o: ExactOptions = s.options()?;
         let d = ExactConfig::default();
-        let formulation = match s.choice("formulation", &["set-packing", "arc"], "set-packing")? {
-            "arc" => Formulation::Arc,
-            _ => Formulation::SetPacking,
-        };
-        let objective = match s.choice("objective", &["duration", "drive"], "duration")? {
-            "drive" => Objective::Drive,
-            _ => Objective::Duration,
-        };
-        let committed_reassignable = s.choice("committed_reassignable", &["false", "true"], "false")? == "true";
+        let formulation = o.formulation.unwrap_or(d.formulation);
+        let committed_reassignable = o.committed_reassignable.unwrap_or(d.committed_reassignable);
         if committed_reassignable && formulation == Formulation::Arc {
             return Err(Error::invalid(
                 "--set committed_reassignable",
                 "only the set-packing formulation has the reassignable variant",
             ));
         }
-        let max_route_nodes = match s.get("max_route_nodes") {
-            Some("unlimited") => None,
-            Some(_) => Some(s.number("max_route_nodes", 1u64, 1..=MAX_ROUTE_NODES)?),
-            None => d.max_route_nodes,
-        };
         Ok(ExactConfig {
             formulation,
-            objective,
-            time_limit_s: s.seconds("time_limit_s", d.time_limit_s, MAX_SECONDS)?,
-            max_columns: s.number("max_columns", d.max_columns, 1..=MAX_COLUMNS)?,
-            max_route_nodes,
-            max_arcs: s.number("max_arcs", d.max_arcs, 1..=MAX_COLUMNS)?,
+            objective: o.objective.unwrap_or(d.objective),
+            time_limit_s: o.time_limit_s.map_or(d.time_limit_s, |t| t.0),
+            max_columns: o.max_columns.map_or(d.max_columns, Number::get),
+            max_route_nodes: o.max_route_nodes.map_or(d.max_route_nodes, |n| n.0),
+            max_arcs: o.max_arcs.map_or(d.max_arcs, Number::get),
             committed_reassignable,
         })
     }
@@ -176,6 +156,34 @@ impl ExactConfig {
     pub(crate) fn deadline(&self, start: Instant) -> Option<Instant> {
         self.time_limit_s.map(|t| start + Duration::from_secs_f64(t))
     }
+}
+
+/// `max_route_nodes = 1..=MAX_ROUTE_NODES|unlimited` (`unlimited`: `None`).
+struct RouteNodes(Option<u64>);
+
+impl<'de> Deserialize<'de> for RouteNodes {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = String::deserialize(d)?;
+        if v == "unlimited" {
+            return Ok(RouteNodes(None));
+        }
+        Number::<1, MAX_ROUTE_NODES>::deserialize(serde::de::IntoDeserializer::<D::Error>::into_deserializer(v))
+            .map(|n| RouteNodes(Some(n.0)))
+    }
+}
+
+/// The exact solver's options as `--set` gives them (each documented on [`ExactConfig`]'s field of
+/// that name); an unknown key is refused.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExactOptions {
+    formulation: Option<Formulation>,
+    objective: Option<Objective>,
+    time_limit_s: Option<Secs>,
+    max_columns: Option<Number<1, { MAX_COLUMNS as u64 }>>,
+    max_route_nodes: Option<RouteNodes>,
+    max_arcs: Option<Number<1, { MAX_COLUMNS as u64 }>>,
+    committed_reassignable: Option<bool>,
 }
 
 /// How an exact solve ended.

@@ -122,4 +122,62 @@ mod tests {
         let e = "Gmomatch".parse::<Algorithm>().unwrap_err().to_string();
         assert!(e.contains("--algo") && e.contains("'Gmomatch'") && e.contains(&Algorithm::names()), "{e}");
     }
+
+    fn set(items: &[&str]) -> Settings {
+        Settings::parse(items).unwrap()
+    }
+
+    #[test]
+    fn options_by_serde_keep_the_defaults_presets_and_values() {
+        use super::super::alonso_mora::AlonsoMoraConfig;
+        use super::super::exact::ExactConfig;
+        use super::super::gmomatch::{GmoConfig, MergeWeight};
+        use super::super::simonetto::{paper_config, SimonettoConfig};
+        let none = Settings::default();
+        assert_eq!(GmoConfig::from_settings(&none).unwrap(), GmoConfig::default());
+        assert_eq!(SimonettoConfig::from_settings(&none).unwrap(), SimonettoConfig::default());
+        assert_eq!(AlonsoMoraConfig::from_settings(&none).unwrap(), AlonsoMoraConfig::default());
+        assert_eq!(ExactConfig::from_settings(&none).unwrap(), ExactConfig::default());
+        assert_eq!(SimonettoConfig::from_settings(&set(&["preset=paper"])).unwrap(), paper_config());
+        let am = |items: &[&str]| AlonsoMoraConfig::from_settings(&set(items)).unwrap();
+        assert_eq!(am(&["preset=exact"]), AlonsoMoraConfig::exact_equivalent());
+        assert_eq!(am(&["preset=deterministic"]), AlonsoMoraConfig::deterministic());
+        let c = am(&["preset=exact", "max_trip_size=capacity", "c_ko=5", "ilp_time_limit_s=30"]);
+        assert!(c.trip_size_by_capacity && c.max_trip_size.is_none() && c.c_ko == Some(5));
+        assert_eq!(c.ilp_time_limit_s.map(|t| (t - 30.0).abs() < 1e-12), Some(true));
+        let c = am(&["max_trip_size=3", "c_ko=auto", "rebalancing=off", "ilp_fixing=on"]);
+        assert!(!c.trip_size_by_capacity && c.max_trip_size == Some(3) && c.c_ko.is_none() && !c.rebalancing);
+        let g = GmoConfig::from_settings(&set(&["merge_weight=savings", "step2=off", "max_candidates=7"])).unwrap();
+        assert_eq!((g.merge_weight, g.step2, g.max_candidates), (MergeWeight::Savings, false, Some(7)));
+        let e =
+            ExactConfig::from_settings(&set(&["max_route_nodes=unlimited", "committed_reassignable=true"])).unwrap();
+        assert!(e.max_route_nodes.is_none() && e.committed_reassignable);
+    }
+
+    #[test]
+    fn unknown_or_bad_options_are_refused_naming_the_key() {
+        for (a, item, msg) in [
+            (
+                Algorithm::Gmomatch,
+                "merge_wieght=savings",
+                "--set merge_wieght: unknown setting (known: cost, merge_weight",
+            ),
+            (Algorithm::Simonetto, "rounds=0", "--set rounds: '0' is out of range (allowed: 1 to 100)"),
+            (Algorithm::AlonsoMora, "c_ko=0", "--set c_ko: '0' is out of range (allowed: 1 to 1000000)"),
+            (Algorithm::AlonsoMora, "max_trip_size=big", "--set max_trip_size: must be a whole number from 1 to"),
+            (Algorithm::AlonsoMora, "cost=total", "--set cost: 'total' is not delay, drive or duration"),
+            (Algorithm::Exact, "formulation=lp", "--set formulation: 'lp' is not one of set-packing, arc"),
+            (Algorithm::Exact, "time_limit_s=0", "--set time_limit_s: '0' must be a positive number of seconds"),
+            (Algorithm::StatusQuo, "k=1", "--set k: this algorithm has no settings"),
+        ] {
+            let e = a.matcher(&set(&[item])).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(e.starts_with(msg), "{a} {item}: {e}");
+        }
+        let e = Algorithm::Simonetto
+            .matcher(&set(&["max_exact_stops=4", "exhaustive_max_passengers=2"]))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("not both"), "{e}");
+    }
 }

@@ -23,5 +23,5 @@ pub use events::Event;
 pub use ids::{AgentId, LinkId, RequestKey, VehicleKey};
 pub use indicators::{tables, Summary, Tables};
 pub use run::{scenario_demand, scenario_matcher, scenario_traffic, simulate, simulate_with, Demand, Observer, Quiet};
-pub use scenario::Scenario;
+pub use scenario::{Scenario, ScenarioFile};
 pub use traffic::{Arrival, Millis, Position, TrafficModel, Traversal, MS};

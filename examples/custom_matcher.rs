@@ -9,7 +9,7 @@
 //! The guide is `docs/custom-matcher.md`; `tests/example_matcher.rs` tests this file's matcher.
 
 use ridematch::matching::{Budget, MatchOutcome, Matcher};
-use ridematch::model::{Instance, RequestId, Seconds, Stop, Timing};
+use ridematch::model::{Instance, Limit, RequestId, Seconds, Stop, Termination, Timing};
 use ridematch::routing::{insert_request, Holding, PlanView, RouteCost, SearchStats};
 use ridematch::study::gap::{default_algorithms, default_families, run_with_matchers, Contender, GapConfig, GapStudy};
 use ridematch::Error;
@@ -68,7 +68,8 @@ impl Matcher for GreedyInsertion {
     }
 
     /// Honours the budget's wall-clock limit: past the deadline the remaining requests stay unserved,
-    /// and the details say so (`cut_by_budget`).
+    /// and the termination says so ([`Termination::Cut`] by [`Limit::WallClockBudget`]); otherwise the
+    /// heuristic ran to its end ([`Termination::Complete`]).
     fn run(&self, inst: &Instance, budget: &Budget) -> Result<MatchOutcome, Error> {
         let start = Instant::now();
         let deadline = budget.deadline(start);
@@ -86,12 +87,16 @@ impl Matcher for GreedyInsertion {
             }
         }
         let cost_s = start.elapsed().as_secs_f64();
-        let details = serde_json::json!({ "inserted": inserted, "cut_by_budget": cut_by_budget });
+        // Details are free-form diagnostics; how the run ended is the typed termination.
+        let details = serde_json::json!({ "inserted": inserted });
+        let termination =
+            if cut_by_budget { Termination::cut([Limit::WallClockBudget]) } else { Termination::Complete };
         Ok(MatchOutcome {
             plans,
             holding: Holding::Own,
             // All of it is cost calculation; `solve` fills in the total.
             timing: Timing { cost_s, solution_s: 0.0, total_s: cost_s },
+            termination,
             details: BTreeMap::from([("greedy_insertion".to_string(), details)]),
             rebalancing: Vec::new(),
         })
@@ -157,7 +162,17 @@ fn main() -> Result<(), Error> {
 /// # Errors
 /// A bad scenario, or plans the checker rejects (an internal error).
 pub fn tiny_simulation() -> Result<ridematch::sim::Summary, Error> {
-    let text = r#"
+    tiny_simulation_with("")
+}
+
+/// [`tiny_simulation`] with `matcher` lines added to the scenario's `[matcher]` table (e.g.
+/// `wall_clock_limits = true` and `budget_s = 0.001`).
+///
+/// # Errors
+/// As [`tiny_simulation`].
+pub fn tiny_simulation_with(matcher: &str) -> Result<ridematch::sim::Summary, Error> {
+    let text = format!(
+        r#"
         version = 1
         name = "example"
         [demand]
@@ -168,8 +183,11 @@ pub fn tiny_simulation() -> Result<ridematch::sim::Summary, Error> {
         [fleet]
         size = 10
         capacity = 4
-    "#;
-    let scenario = ridematch::sim::Scenario::parse(std::path::Path::new("(example)"), text)?;
+        [matcher]
+        {matcher}
+    "#
+    );
+    let scenario = ridematch::sim::Scenario::parse(std::path::Path::new("(example)"), &text)?;
     let network = scenario.load_network()?;
     let events =
         ridematch::sim::simulate(&scenario, &network, &GreedyInsertion::default(), &mut ridematch::sim::Quiet)?;

@@ -162,7 +162,9 @@ fn ids(v: &[RequestId]) -> Vec<u32> {
 
 /// Builds the solution for `plans` (one per vehicle, in vehicle order), with stop times from the
 /// schedule checker, and sets `verified` by running [`check_solution`] on it under `holding` (the rule the
-/// matcher reported, which is the caller's knowledge).
+/// matcher reported, which is the caller's knowledge). Its `termination` is
+/// [`Termination::Complete`](crate::model::Termination::Complete) (plans given by hand);
+/// [`crate::matching::solve_within`] sets the matcher's.
 ///
 /// # Errors
 /// The violations when some plan is infeasible: a matcher's bug, never an outcome.
@@ -215,6 +217,7 @@ pub fn solution_from_plans(
         vehicles,
         timing,
         verified: false,
+        termination: crate::model::Termination::Complete,
         details: BTreeMap::new(),
     };
     sol.verified = check_solution(inst, &sol, holding).ok();

@@ -146,19 +146,37 @@ pub fn load_instance(path: &Path) -> Result<Instance, Error> {
 
 /// Reads a solution file: its shape, its `format` and its `version` (a file that is not a solution of
 /// this version is bad input); [`crate::check::check_solution`] checks the content.
+///
+/// The format and version are read first, so that a file of another version is refused by its
+/// version (version 1 lacked the required `termination`), not by a field it lacks.
 pub fn load_solution(path: &Path) -> Result<Solution, Error> {
-    let sol: Solution = read_json(path)?;
+    /// The two fields every solution version has.
+    #[derive(serde::Deserialize)]
+    struct Header {
+        format: String,
+        version: u32,
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
+    let header: Header = parse_json(path, &text)?;
     let field = |field: &str, msg: String| Error::Document { path: path.into(), field: field.into(), msg };
-    if sol.format != SOLUTION_FORMAT {
+    if header.format != SOLUTION_FORMAT {
         return Err(field(
             "format",
-            format!("expected '{SOLUTION_FORMAT}', found '{}'", crate::error::clip(&sol.format)),
+            format!("expected '{SOLUTION_FORMAT}', found '{}'", crate::error::clip(&header.format)),
         ));
     }
-    if sol.version != SOLUTION_VERSION {
-        return Err(field("version", format!("this build reads version {SOLUTION_VERSION}, found {}", sol.version)));
+    if header.version != SOLUTION_VERSION {
+        let why = if header.version == 1 {
+            " (version 1 has no `termination`: solve the batch again to write the current version)"
+        } else {
+            ""
+        };
+        return Err(field(
+            "version",
+            format!("this build reads version {SOLUTION_VERSION}, found {}{why}", header.version),
+        ));
     }
-    Ok(sol)
+    parse_json(path, &text)
 }
 
 /// Writes a set of files into folder `dir` as one: `write` is called with a fresh staging folder beside

@@ -155,7 +155,7 @@ fn example_e_greedy_below_ilp() {
         edge(0, &[1, 2], 5),
         edge(1, &[0], 4),
     ];
-    let p = TripProblem { vehicles: 2, must: vec![false; 3], edges, k_max: 2, c_ko: Some(100) };
+    let p = TripProblem { vehicles: 2, must: vec![false; 3], edges, k_max: 2, c_ko: Some(100), needs_trip: Vec::new() };
     assert_eq!(greedy(&p), (vec![3], false));
     let sel = solve_trips(&p).unwrap();
     assert_eq!((sel.chosen.clone(), sel.details.objective, sel.details.greedy.objective), (vec![4, 5], 9, 102));
@@ -173,6 +173,7 @@ fn example_f_must_serve() {
         edges: vec![edge(0, &[0], 1), sq],
         k_max: 1,
         c_ko: Some(100),
+        needs_trip: Vec::new(),
     };
     assert_eq!(solve_trips(&free).unwrap().details.objective, 101);
     let must = TripProblem { must: vec![false, true], ..free.clone() };
@@ -300,7 +301,7 @@ fn random_problem(seed: u64) -> TripProblem {
         2 => Some(rng.gen_range(1..40)),
         _ => Some(MAX_C_KO - rng.gen_range(0..3)),
     };
-    TripProblem { vehicles: nv, must, edges, k_max: 4, c_ko }
+    TripProblem { vehicles: nv, must, edges, k_max: 4, c_ko, needs_trip: Vec::new() }
 }
 
 /// The optimum by trying every subset of edges: `Σ c + c_ko · ignored`, `c_ko` the problem's or the
@@ -468,6 +469,7 @@ fn lexicographic_with_negative_costs_serves_the_most() {
         edges: vec![plain(0, &[0], -50), plain(0, &[0, 1], 10), plain(1, &[1], 0), plain(1, &[2], 0)],
         k_max: 2,
         c_ko: None,
+        needs_trip: Vec::new(),
     };
     let one = TripProblem {
         vehicles: 1,
@@ -475,6 +477,7 @@ fn lexicographic_with_negative_costs_serves_the_most() {
         edges: vec![plain(0, &[0], -50), plain(0, &[0, 1], 10)],
         k_max: 2,
         c_ko: None,
+        needs_trip: Vec::new(),
     };
     for fixing in [Fixing::Off, Fixing::On] {
         let sel = solve_trips_with(&two, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
@@ -523,7 +526,8 @@ fn lexicographic_at_fleet_scale_equals_the_assignment() {
         let old_c_ko: i64 =
             1 + (0..nv).map(|veh| triples.iter().filter(|t| t.0 == veh).map(|t| t.2).max().unwrap_or(0)).sum::<i64>();
         assert!(old_c_ko > 100_000_000, "old c_ko {old_c_ko}");
-        let p = TripProblem { vehicles: nv, must: vec![false; nr], edges, k_max: 1, c_ko: None };
+        let p =
+            TripProblem { vehicles: nv, must: vec![false; nr], edges, k_max: 1, c_ko: None, needs_trip: Vec::new() };
         let want = solve_sparse(&SparseCosts::from_triples(nv, nr, &triples).unwrap());
         for fixing in [Fixing::Off, Fixing::On] {
             let sel = solve_trips_with(&p, &IlpLimits { fixing, ..IlpLimits::default() }).unwrap();
@@ -666,4 +670,84 @@ fn exact_preset_honours_user_limits() {
         d.wall_clock_cut,
         d.budget_cuts.iter().any(|c| c.reason == ridematch::matching::alonso_mora::CutReason::TimeBudget)
     );
+}
+
+/// A batch on the zone network (`common::zone_oracle`: node 0 → zone 20 → node 19 takes 2 s, but no
+/// path may pass through the zone, so 0 → 19 takes 140 s) where vehicle 0 (at 0, t = 100) carries
+/// rider 0 to 19 (due at 150) and holds request 1 (zone 20 → 19): its plan, through the zone, drops
+/// rider 0 at 102; rider 0 alone would arrive at 240. Vehicle 1 waits at the zone and could take
+/// request 1 more cheaply.
+fn no_empty_trip_batch() -> Instance {
+    let file: ridematch::model::InstanceFile = serde_json::from_value(json!({
+        "format": "ridematch-instance", "version": 1, "network": "grid:4x5+zone", "now": 100,
+        "requests": [
+            {"id": 0, "origin": 5, "destination": 19, "request_time": 0, "earliest_departure": 0,
+             "latest_departure": 50, "latest_arrival": 150},
+            {"id": 1, "origin": 20, "destination": 19, "request_time": 100, "earliest_departure": 100,
+             "latest_departure": 130, "latest_arrival": 200}
+        ],
+        "vehicles": [
+            {"id": 0, "capacity": 4, "anchor": 0, "anchor_time": 100, "onboard": [0], "assigned": [1],
+             "plan": [{"request": 1, "kind": "pickup"}, {"request": 0, "kind": "dropoff"},
+                      {"request": 1, "kind": "dropoff"}]},
+            {"id": 1, "capacity": 4, "anchor": 20, "anchor_time": 100}
+        ]
+    }))
+    .unwrap();
+    Instance::new(file, common::zone_oracle()).unwrap()
+}
+
+/// Issue 20, defect 6: a vehicle whose onboard riders cannot be dropped off without a pickup (zone
+/// networks lack the triangle inequality) has no empty trip. Alonso-Mora used to refuse the whole
+/// batch ("its onboard passengers cannot all be dropped off in time", 15 of 81 failed updates on an
+/// Anaheim run); now the ILP gives that vehicle one of its trips, here its status quo, although
+/// vehicle 1 could take request 1 more cheaply.
+#[test]
+fn a_vehicle_without_an_empty_trip_keeps_a_trip() {
+    let inst = no_empty_trip_batch();
+    let v0 = inst.vehicle(v(0));
+    assert!(check_plan(&inst, v0.id, &v0.plan, Holding::Own).is_ok(), "the status quo is feasible");
+    assert!(check_plan(&inst, v0.id, &[Stop::dropoff(r(0))], Holding::Reassignable).is_err(), "rider 0 alone is late");
+    for preset in ["published", "exact", "deterministic"] {
+        let cfg = settings(&[&format!("preset={preset}")]);
+        let g = trip_graph(&inst, &cfg).unwrap();
+        assert!(g.empty[0].1.is_none() && g.empty[1].1.is_some(), "{preset}");
+        assert_eq!(trip_problem(&inst, &cfg, &g).needs_trip, [0], "{preset}");
+        let sol = solve(&AlonsoMora::new(cfg), &inst).unwrap();
+        assert!(sol.verified, "{preset}");
+        assert_eq!(plan_of(&sol, v(0)), v0.plan, "{preset}");
+        assert!(plan_of(&sol, v(1)).is_empty(), "{preset}");
+        let d = am_details(&sol);
+        assert_eq!((d.without_empty_trip, d.ilp.served, d.must_serve), (1, 1, 1), "{preset}");
+    }
+}
+
+/// The ILP's "exactly one trip" for a vehicle without an empty trip, on an abstract problem: the
+/// must-serve request 0 is cheaper on vehicle 1, but vehicle 0 must take a trip and has only that one.
+/// Every solver path (enumeration, backend, fixing) and both objectives agree; the served count does
+/// not count the vehicles' rows.
+#[test]
+fn needs_trip_forces_one_trip_per_such_vehicle() {
+    let sq = TripEdge { status_quo: true, ..edge(0, &[0], 5) };
+    let free = TripProblem {
+        vehicles: 2,
+        must: vec![true],
+        edges: vec![sq, edge(1, &[0], 0)],
+        k_max: 1,
+        c_ko: None,
+        needs_trip: Vec::new(),
+    };
+    let forced = TripProblem { needs_trip: vec![0], ..free.clone() };
+    for c_ko in [None, Some(100)] {
+        for fixing in [Fixing::Off, Fixing::On] {
+            let limits = IlpLimits { fixing, ..IlpLimits::default() };
+            let a = solve_trips_with(&TripProblem { c_ko, ..free.clone() }, &limits).unwrap();
+            assert_eq!((a.chosen, a.details.served, a.details.cost), (vec![1], 1, 0), "{c_ko:?} {fixing:?}");
+            let b = solve_trips_with(&TripProblem { c_ko, ..forced.clone() }, &limits).unwrap();
+            assert_eq!((b.chosen, b.details.served, b.details.cost), (vec![0], 1, 5), "{c_ko:?} {fixing:?}");
+            assert_eq!(b.details.greedy.served, 1);
+        }
+    }
+    assert_eq!(greedy(&free), (vec![1], false));
+    assert_eq!(greedy(&forced), (vec![0], true));
 }

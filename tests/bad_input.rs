@@ -544,6 +544,7 @@ impl ridematch::matching::Matcher for Broken {
             plans: vec![Vec::new(); inst.vehicles().len()],
             holding: ridematch::routing::Holding::Own,
             timing: Default::default(),
+            termination: ridematch::model::Termination::Complete,
             details: Default::default(),
             rebalancing: Vec::new(),
         })

@@ -12,7 +12,7 @@ use ridematch::check::check_solution;
 use ridematch::generate::{generate_batch, BatchConfig, DemandModel, OdSampler};
 use ridematch::matching::gmomatch::GmoMatch;
 use ridematch::matching::{solve, solve_within, Budget};
-use ridematch::model::{Instance, RequestId, Seconds, Stop, VehicleId};
+use ridematch::model::{Instance, Limit, RequestId, Seconds, Stop, Termination, VehicleId};
 use ridematch::network::{downtown, TravelTimes};
 use ridematch::routing::{check_plan, Holding};
 use ridematch::study::gap::{run_with_matchers, Contender, GapConfig};
@@ -81,7 +81,7 @@ fn each_step_is_the_cheapest_insertion() {
             let stops: Vec<Stop> = sv.stops.iter().map(|s| Stop { request: s.request, kind: s.kind }).collect();
             assert_eq!(stops, plans[sv.id.index()], "seed {seed}, vehicle {}", sv.id.0);
         }
-        assert_eq!(sol.details["greedy_insertion"]["cut_by_budget"], false);
+        assert_eq!(sol.termination, Termination::Complete, "seed {seed}");
     }
     assert!(served_somewhere > 0, "the seeds exercise insertions");
 }
@@ -93,7 +93,20 @@ fn a_zero_budget_is_a_cut_not_an_error() {
     let inst = batch(4, 10, 3);
     let (sol, moves) = solve_within(&GreedyInsertion::default(), &inst, &Budget::wall_clock(0.0)).unwrap();
     assert!(sol.verified && moves.is_empty());
-    assert_eq!((sol.served_count, sol.details["greedy_insertion"]["cut_by_budget"].clone()), (0, true.into()));
+    assert_eq!((sol.served_count, sol.termination.clone()), (0, Termination::cut([Limit::WallClockBudget])));
+    assert!(sol.termination.is_wall_clock());
+}
+
+/// The simulator reads the termination: under a tiny per-call budget every update with pool requests
+/// is logged `cut` (before the typed termination it fished for keys in the details and logged the
+/// example's cuts `ok`); without a budget none is.
+#[test]
+fn a_simulation_under_a_tiny_budget_logs_cut_updates() {
+    let cut = custom_matcher::tiny_simulation_with("wall_clock_limits = true\nbudget_s = 0.000001").unwrap();
+    assert!(cut.updates_cut > 0, "{cut:?}");
+    let free = custom_matcher::tiny_simulation().unwrap();
+    assert_eq!(free.updates_cut, 0, "{free:?}");
+    assert!(free.requests_served > 0, "{free:?}");
 }
 
 /// The tiny study of the example: the built-in GMOMatch then the contender, every outcome checked and

@@ -71,6 +71,7 @@ fn gmo_config(step1: Step1Solver) -> impl Strategy<Value = GmoConfig> {
             max_candidates,
             step2: true,
             max_iterations: None,
+            rebalancing: false,
         })
 }
 

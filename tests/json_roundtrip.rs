@@ -6,8 +6,9 @@ use ridematch::check::solution_from_plans;
 use ridematch::generate::{generate_batch, BatchConfig, DemandModel, OdSampler};
 use ridematch::io::{load_instance, load_solution, parse_json, read_json, write_json};
 use ridematch::model::{
-    InstanceFile, NodeId, Request, RequestId, Solution, SolutionStop, SolutionVehicle, Stop, StopKind, Timing, Vehicle,
-    VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION_FREE_FLOW, SOLUTION_FORMAT, SOLUTION_VERSION,
+    InstanceFile, Limit, NodeId, Request, RequestId, Solution, SolutionStop, SolutionVehicle, Stop, StopKind,
+    Termination, Timing, Vehicle, VehicleId, INSTANCE_FORMAT, INSTANCE_VERSION_FREE_FLOW, SOLUTION_FORMAT,
+    SOLUTION_VERSION,
 };
 use ridematch::network::{grid, TravelTimes};
 use ridematch::routing::Holding;
@@ -110,12 +111,18 @@ fn solution() -> impl Strategy<Value = Solution> {
         .prop_map(|(id, stops)| SolutionVehicle { id: VehicleId(id), stops });
     (
         (".{0,10}", any::<u32>(), ".{0,10}", any::<bool>(), ids(), ids(), any::<usize>(), any::<i64>()),
-        (prop::collection::vec(sol_vehicle, 0..4), [finite(), finite(), finite()], any::<bool>(), meta()),
+        (
+            prop::collection::vec(sol_vehicle, 0..4),
+            [finite(), finite(), finite()],
+            any::<bool>(),
+            meta(),
+            termination(),
+        ),
     )
         .prop_map(
             |(
                 (format, version, algorithm, assigned_reassignable, served, unserved, served_count, total),
-                (vehicles, t, verified, details),
+                (vehicles, t, verified, details, termination),
             )| Solution {
                 format,
                 version,
@@ -128,9 +135,29 @@ fn solution() -> impl Strategy<Value = Solution> {
                 vehicles,
                 timing: Timing { cost_s: t[0], solution_s: t[1], total_s: t[2] },
                 verified,
+                termination,
                 details,
             },
         )
+}
+
+fn termination() -> impl Strategy<Value = Termination> {
+    let limit = prop_oneof![
+        Just(Limit::WallClockBudget),
+        Just(Limit::TimeLimit),
+        Just(Limit::TimeBudget),
+        Just(Limit::NodeLimit),
+        Just(Limit::ColumnCap),
+        Just(Limit::TripCap),
+        Just(Limit::RouteNodeCap),
+        Just(Limit::IterationCap),
+        Just(Limit::Backend),
+    ];
+    prop_oneof![
+        Just(Termination::Complete),
+        Just(Termination::ProvenOptimal),
+        prop::collection::vec(limit, 1..4).prop_map(Termination::cut),
+    ]
 }
 
 /// Proptest cases: `default`, or `PROPTEST_CASES` from the environment for longer hunts.
@@ -221,9 +248,37 @@ fn optional_fields_take_their_defaults() {
     // An empty meta is not written back.
     assert!(!serde_json::to_string(&file).unwrap().contains("meta"));
 
-    let text = r#"{"format": "ridematch-solution", "version": 1, "algorithm": "x", "served": [], "unserved": [0],
-        "served_count": 0, "total_route_duration_s": 0, "vehicles": []}"#;
+    let text = r#"{"format": "ridematch-solution", "version": 2, "algorithm": "x", "served": [], "unserved": [0],
+        "served_count": 0, "total_route_duration_s": 0, "vehicles": [], "termination": {"status": "complete"}}"#;
     let sol: Solution = parse_json(Path::new("min.json"), text).unwrap();
     assert!(!sol.verified && !sol.assigned_reassignable && sol.details.is_empty());
     assert_eq!(sol.timing, Timing::default());
+}
+
+/// `termination` is required: a file without it is refused naming the field, and a version-1 file
+/// (which had none) by its version, saying why; a cut names its limits.
+#[test]
+fn termination_is_required_and_typed() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = r#""format": "ridematch-solution", "algorithm": "x", "served": [], "unserved": [0],
+        "served_count": 0, "total_route_duration_s": 0, "vehicles": []"#;
+    let load = |name: &str, body: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, format!("{{{base}, {body}}}")).unwrap();
+        load_solution(&p).map_err(|e| e.to_string())
+    };
+    let e = load("old.json", r#""version": 1"#.into()).unwrap_err();
+    assert!(e.contains("old.json") && e.contains("version: this build reads version 2, found 1"), "{e}");
+    assert!(e.contains("termination"), "{e}");
+    let e = load("none.json", r#""version": 2"#.into()).unwrap_err();
+    assert!(e.contains("none.json") && e.contains("missing field `termination`"), "{e}");
+    let e = load("empty.json", r#""version": 2, "termination": {"status": "cut"}"#.into()).unwrap_err();
+    assert!(e.contains("termination"), "{e}");
+    let e =
+        load("bad.json", r#""version": 2, "termination": {"status": "cut", "limits": ["sunset"]}"#.into()).unwrap_err();
+    assert!(e.contains("termination") && e.contains("sunset"), "{e}");
+    let sol =
+        load("cut.json", r#""version": 2, "termination": {"status": "cut", "limits": ["node-limit"]}"#.into()).unwrap();
+    assert_eq!(sol.termination, Termination::cut([Limit::NodeLimit]));
+    assert!(sol.termination.is_cut() && !sol.termination.is_wall_clock());
 }

@@ -2,9 +2,10 @@
 //! request–vehicle assignment) and Step 2 (maximum-weight matching on the vehicle graph to merge
 //! riders), until no request is left or Step 1 finds no feasible link.
 
+use super::rebalance::rebalance;
 use super::step1::{self, ExactRule, Fleet, LinkSpec, Reach};
 use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXHAUSTIVE_PASSENGERS};
-use crate::model::{Instance, RequestId, Seconds, VehicleId};
+use crate::model::{Instance, Limit, RequestId, Seconds, Termination, VehicleId};
 use crate::routing::{merge_cost, merge_tour, Holding, PlanView, RouteCost, SearchStats};
 use crate::Error;
 use ridematch_solvers::matching::{max_weight_matching, Objective, WeightedGraph};
@@ -69,6 +70,10 @@ pub struct GmoConfig {
     pub step2: bool,
     /// `max_iterations = 1..=10^7|unlimited` (default unlimited): cap on main iterations.
     pub max_iterations: Option<usize>,
+    /// `rebalancing = off|on` (default off): send idle vehicles toward the origins of the requests left
+    /// unserved (as Simonetto's option; not part of the paper's method).
+    #[serde(default)]
+    pub rebalancing: bool,
 }
 
 impl Default for GmoConfig {
@@ -82,12 +87,13 @@ impl Default for GmoConfig {
             max_candidates: None,
             step2: true,
             max_iterations: None,
+            rebalancing: false,
         }
     }
 }
 
 /// The settings keys GmoMatch reads.
-pub const SETTINGS: [&str; 8] = [
+pub const SETTINGS: [&str; 9] = [
     "cost",
     "merge_weight",
     "step1",
@@ -96,6 +102,7 @@ pub const SETTINGS: [&str; 8] = [
     "max_candidates",
     "step2",
     "max_iterations",
+    "rebalancing",
 ];
 
 impl GmoConfig {
@@ -128,6 +135,7 @@ impl GmoConfig {
             max_candidates: s.limit("max_candidates", None, MAX_COUNT)?,
             step2: s.choice("step2", &["on", "off"], "on")? == "on",
             max_iterations: s.limit("max_iterations", None, MAX_COUNT)?,
+            rebalancing: s.choice("rebalancing", &["off", "on"], "off")? == "on",
         })
     }
 
@@ -282,14 +290,22 @@ impl Matcher for GmoMatch {
             positions_checked: stats.positions,
             step1_lp_fallbacks: lp_fallbacks,
         };
+        // Rebalancing (off by default): idle vehicles toward the requests still unserved.
+        let moves = if cfg.rebalancing { phases.solution(|| rebalance(inst, &st.plans, &pool))? } else { Vec::new() };
         let mut details = BTreeMap::new();
         details.insert("gmomatch".into(), serde_json::to_value(record).expect("the details serialise"));
+        // A heuristic: complete when it ran to its end, cut when the iteration cap stopped it.
+        let termination = match stop {
+            StopReason::MaxIterations => Termination::cut([Limit::IterationCap]),
+            StopReason::NoRequests | StopReason::NoFeasibleLink => Termination::Complete,
+        };
         Ok(MatchOutcome {
             plans: st.plans,
             holding: Holding::Own,
             timing: phases.timing(),
+            termination,
             details,
-            rebalancing: Vec::new(),
+            rebalancing: moves,
         })
     }
 }

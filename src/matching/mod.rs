@@ -19,7 +19,7 @@ pub use settings::{
 };
 
 use crate::check::solution_from_plans;
-use crate::model::{Instance, NodeId, Solution, Stop, Timing, VehicleId};
+use crate::model::{Instance, NodeId, Solution, Stop, Termination, Timing, VehicleId};
 use crate::routing::Holding;
 use crate::Error;
 use std::collections::BTreeMap;
@@ -34,7 +34,13 @@ pub struct MatchOutcome {
     pub holding: Holding,
     /// Cost calculation and solution times.
     pub timing: Timing,
-    /// Algorithm-specific detail (iterations, merges, statuses), written into the solution.
+    /// How the run ended: [`Termination::Complete`] (a heuristic ran to its end),
+    /// [`Termination::ProvenOptimal`], or [`Termination::Cut`] naming every limit that cut it. Written
+    /// into the solution (`termination`); the simulator counts cut updates by it and the studies mark
+    /// cut runs by it.
+    pub termination: Termination,
+    /// Algorithm-specific detail (iterations, merges, statuses), written into the solution for
+    /// diagnostics only: no caller reads a run's termination from it.
     pub details: BTreeMap<String, serde_json::Value>,
     /// Rebalancing moves `(idle vehicle, target node)` for the simulator; empty when off.
     pub rebalancing: Vec<(VehicleId, NodeId)>,
@@ -108,13 +114,14 @@ impl Budget {
 /// - `rebalancing` moves name idle vehicles (no onboard passenger, an empty returned plan), each at
 ///   most once, and nodes of the network;
 /// - limits are outcomes: a run cut by a limit returns its best feasible plans (at worst the status
-///   quo) and says what cut it in `details`; `Err` only when the call cannot run.
+///   quo) and says what cut it in `termination` ([`Termination::Cut`], with every
+///   [`Limit`](crate::model::Limit) that cut it); `Err` only when the call cannot run.
 ///
 /// Deterministic runs (the studies, reproducible simulations) pass [`Budget::unlimited()`] and
 /// configure deterministic work caps instead of wall-clock limits (Alonso-Mora: `preset=deterministic`;
-/// exact: `max_columns`, `max_route_nodes`). Any run that a wall-clock limit cut says so in its
-/// details: Alonso-Mora's `details.alonso_mora.wall_clock_cut` (with the cut vehicles and ILP parts),
-/// the exact solver's `details.exact.status` and `cut` (`limit: time-limit`).
+/// exact: `max_columns`, `max_route_nodes`). Whether a wall-clock limit cut a run is
+/// [`Termination::is_wall_clock`]; the details add what each matcher wants to say about it (the cut
+/// vehicles and ILP parts of Alonso-Mora, the stage the exact solver was cut at).
 pub trait Matcher {
     /// The algorithm's name as the CLI spells it.
     fn name(&self) -> &'static str;
@@ -143,9 +150,9 @@ pub fn solve(matcher: &dyn Matcher, inst: &Instance) -> Result<Solution, Error> 
 ///
 /// # Errors
 /// The matcher's error, or an [`Error::Internal`] when the matcher broke its contract: not one plan
-/// per vehicle, infeasible plans (reported with the checker's violations rather than written out), or
-/// a rebalancing move that
-/// names no vehicle, a vehicle twice, a busy vehicle, or a node outside the network.
+/// per vehicle, infeasible plans (reported with the checker's violations rather than written out), a
+/// rebalancing move that names no vehicle, a vehicle twice, a busy vehicle, or a node outside the
+/// network, or a cut without a limit.
 pub fn solve_within(
     matcher: &dyn Matcher,
     inst: &Instance,
@@ -168,6 +175,10 @@ pub fn solve_within(
         ))
     })?;
     check_rebalancing(inst, &out.plans, &out.rebalancing).map_err(broken)?;
+    if matches!(&out.termination, Termination::Cut { limits } if limits.is_empty()) {
+        return Err(broken("the matcher reported a cut without a limit".into()));
+    }
+    sol.termination = out.termination;
     sol.details = out.details;
     if !out.rebalancing.is_empty() {
         let moves: Vec<[u32; 2]> = out.rebalancing.iter().map(|(v, n)| [v.0, n.0]).collect();
@@ -233,6 +244,7 @@ impl Matcher for StatusQuo {
             plans: inst.vehicles().iter().map(|v| v.plan.clone()).collect(),
             holding: Holding::Own,
             timing: Timing::default(),
+            termination: Termination::Complete,
             details: BTreeMap::new(),
             rebalancing: Vec::new(),
         })

@@ -256,6 +256,8 @@ impl Matcher for Simonetto {
             plans: fleet.plans,
             holding: Holding::Own,
             timing: phases.timing(),
+            // A heuristic without limits: it always runs to its end.
+            termination: crate::model::Termination::Complete,
             details,
             rebalancing: moves,
         })

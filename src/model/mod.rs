@@ -11,4 +11,6 @@ pub use instance::{
     Instance, InstanceFile, INSTANCE_FORMAT, INSTANCE_VERSION, INSTANCE_VERSION_FREE_FLOW, MAX_LINK_TIME_S,
 };
 pub use request::{Request, Stop, StopKind, Vehicle};
-pub use solution::{Solution, SolutionStop, SolutionVehicle, Timing, SOLUTION_FORMAT, SOLUTION_VERSION};
+pub use solution::{
+    Limit, Solution, SolutionStop, SolutionVehicle, Termination, Timing, SOLUTION_FORMAT, SOLUTION_VERSION,
+};

@@ -72,6 +72,20 @@ fn to_csv(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> Result<Ve
     w.into_inner().map_err(|e| Error::invalid("gap study CSV", e.to_string()))
 }
 
+/// A run's termination: `complete`, `proven-optimal`, or `cut:` and its limits joined by `+`.
+fn termination_cell(t: &crate::model::Termination) -> String {
+    use crate::model::Termination;
+    let name = |v: serde_json::Value| v.as_str().unwrap_or_default().to_string();
+    match t {
+        Termination::Complete => "complete".into(),
+        Termination::ProvenOptimal => "proven-optimal".into(),
+        Termination::Cut { limits } => format!(
+            "cut:{}",
+            limits.iter().map(|l| name(serde_json::to_value(l).unwrap_or_default())).collect::<Vec<_>>().join("+")
+        ),
+    }
+}
+
 /// The reference's limit cut, as `limit@stage`, or empty.
 fn cut_cell(cut: Option<&crate::matching::exact::Cut>) -> String {
     cut.map_or_else(String::new, |c| {
@@ -103,6 +117,7 @@ fn instances_csv(study: &GapStudy) -> Result<Vec<u8>, Error> {
         "weighted_gap",
         "optimal",
         "time_limited",
+        "termination",
     ];
     let rows = study.records.iter().flat_map(|r| {
         r.outcomes.iter().map(move |o| {
@@ -132,6 +147,7 @@ fn instances_csv(study: &GapStudy) -> Result<Vec<u8>, Error> {
                 cell(o.weighted_gap),
                 opt(o.optimal),
                 o.time_limited.to_string(),
+                termination_cell(&o.termination),
             ]
         })
     });
@@ -232,9 +248,18 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
         "weighted gap mean",
         "p95",
         "optimal",
+        "cut runs",
         "time median (ms)",
     ]);
     for a in &study.aggregates {
+        // Runs of this algorithm that a limit cut (their termination), whatever their reference.
+        let cut = study
+            .records
+            .iter()
+            .filter(|r| r.family == a.family)
+            .flat_map(|r| r.outcomes.iter().filter(|o| o.algorithm == a.algorithm))
+            .filter(|o| o.termination.is_cut())
+            .count();
         t.push(vec![
             a.family.clone(),
             a.algorithm.clone(),
@@ -247,6 +272,7 @@ fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> St
             pct(a.weighted_gap.mean),
             pct(a.weighted_gap.p95),
             pct(a.share_optimal),
+            cut.to_string(),
             num(a.time_s.median.map(|t| 1e3 * t), 2),
         ]);
     }

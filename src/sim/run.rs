@@ -803,23 +803,8 @@ impl Sim<'_> {
     }
 }
 
-/// Whether a limit cut the matcher's call, from its details at any depth: a non-null `cut` (exact), a
-/// non-empty `cuts` or `budget_cuts` list (Alonso-Mora's ILP and RTV), or `wall_clock_cut: true`.
+/// Whether a limit cut the matcher's call: the solution's typed termination (details are for
+/// diagnostics only).
 fn limit_cut(sol: &Solution) -> bool {
-    fn cut(v: &serde_json::Value) -> bool {
-        match v {
-            serde_json::Value::Object(m) => m.iter().any(|(k, v)| {
-                let flagged = match k.as_str() {
-                    "cut" => !v.is_null(),
-                    "cuts" | "budget_cuts" => v.as_array().is_some_and(|a| !a.is_empty()),
-                    "wall_clock_cut" => v.as_bool() == Some(true),
-                    _ => false,
-                };
-                flagged || cut(v)
-            }),
-            serde_json::Value::Array(a) => a.iter().any(cut),
-            _ => false,
-        }
-    }
-    sol.details.values().any(cut)
+    sol.termination.is_cut()
 }

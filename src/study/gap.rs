@@ -14,7 +14,7 @@ use crate::matching::exact::{
     enumerate_columns_with, open_requests, set_packing, ColumnLimits, Cut, ExactConfig, ExactStatus, Objective,
 };
 use crate::matching::{by_name, solve, Matcher, Phases, Settings};
-use crate::model::{Instance, Seconds, Solution, Stop};
+use crate::model::{Instance, Seconds, Solution, Stop, Termination};
 use crate::network::{downtown, TravelTimes};
 use crate::routing::{check_plan, Holding};
 use crate::Error;
@@ -239,7 +239,10 @@ pub struct Outcome {
     pub weighted_gap: Option<f64>,
     /// Served and route duration equal to the proven optimum's.
     pub optimal: Option<bool>,
-    /// A time limit stopped the algorithm's own solver (Alonso-Mora's ILP): its result may vary.
+    /// How the algorithm's run ended (the solution's `termination`): complete, proven optimal, or cut
+    /// by which limits.
+    pub termination: Termination,
+    /// A wall-clock limit cut the run (`termination`): its result may vary between runs.
     pub time_limited: bool,
 }
 
@@ -578,7 +581,8 @@ fn outcome(label: &str, inst: &Instance, sol: &Solution, r: &Reference, penalty:
         drive_gap: gap_of(r.drive_s, drive),
         weighted_gap,
         optimal,
-        time_limited: sol.details.get("alonso_mora").is_some_and(|d| d["ilp"]["proven_optimal"] == false),
+        termination: sol.termination.clone(),
+        time_limited: sol.termination.is_wall_clock(),
     }
 }
 

@@ -15,7 +15,7 @@ use ridematch_solvers::set_packing::{self, Column, Limits, Objective, SetPacking
 
 /// The greedy assignment: forced edges larger than `K_max` first, then by size descending, cheapest
 /// first (ties by vehicle, then requests), taking an edge when its vehicle and requests are free. When
-/// it leaves a must-serve request out, the status-quo start instead: every status-quo edge, then the
+/// it leaves a must-serve request (or a vehicle without an empty trip) out, the status-quo start instead: every status-quo edge, then the
 /// greedy on what is left (always feasible). Returns the chosen edges and whether the repair ran.
 pub fn greedy(p: &TripProblem) -> (Vec<usize>, bool) {
     let mut order: Vec<usize> = (0..p.edges.len()).collect();
@@ -27,7 +27,7 @@ pub fn greedy(p: &TripProblem) -> (Vec<usize>, bool) {
     order.sort_unstable_by(|&a, &b| key(a).cmp(&key(b)).then(a.cmp(&b)));
     let packing = set_packing_of(p);
     let (chosen, served) = set_packing::pack(&packing, Vec::new(), order.iter().copied());
-    if p.must.iter().zip(&served).all(|(&m, &s)| !m || s) {
+    if packing.must.iter().zip(&served).all(|(&m, &s)| !m || s) {
         return (chosen, false);
     }
     let status_quo: Vec<usize> = (0..p.edges.len()).filter(|&e| p.edges[e].status_quo).collect();
@@ -35,12 +35,32 @@ pub fn greedy(p: &TripProblem) -> (Vec<usize>, bool) {
 }
 
 /// The set-packing problem of the trip ILP: vehicles as groups, requests as items, trips as columns.
+/// A vehicle that must take a trip ([`TripProblem::needs_trip`]) gets one more must item, after the
+/// requests, in every one of its trips: "exactly one trip" over the trips it has.
 pub fn set_packing_of(p: &TripProblem) -> SetPacking {
-    SetPacking {
-        groups: p.vehicles,
-        must: p.must.clone(),
-        columns: p.edges.iter().map(|t| Column { group: t.vehicle, items: t.requests.clone(), cost: t.cost }).collect(),
+    let mut must = p.must.clone();
+    let mut row = vec![None; p.vehicles];
+    for &v in &p.needs_trip {
+        if let Some(r) = row.get_mut(v) {
+            *r = Some(must.len());
+            must.push(true);
+        }
     }
+    let columns = p
+        .edges
+        .iter()
+        .map(|t| {
+            let mut items = t.requests.clone();
+            items.extend(row.get(t.vehicle).copied().flatten());
+            Column { group: t.vehicle, items, cost: t.cost }
+        })
+        .collect();
+    SetPacking { groups: p.vehicles, must, columns }
+}
+
+/// The requests among `covered` items: the vehicles' rows of [`set_packing_of`] are always covered.
+fn requests_covered(p: &TripProblem, packing: &SetPacking, covered: usize) -> usize {
+    covered.saturating_sub(packing.items() - p.must.len())
 }
 
 /// Solves the ILP without limits but the default node limit, with automatic fixing.
@@ -67,12 +87,12 @@ pub fn solve_trips_with(p: &TripProblem, limits: &Limits) -> Result<Selection, E
     Ok(Selection {
         chosen: out.chosen,
         details: IlpDetails {
-            served: out.covered,
+            served: requests_covered(p, &packing, out.covered),
             cost: out.cost,
             objective: out.objective,
             lexicographic: p.c_ko.is_none(),
             greedy: StartDetails {
-                served: start_served,
+                served: requests_covered(p, &packing, start_served),
                 cost: start_cost,
                 objective: out.start_objective,
                 must_serve_repair: must_repair,

@@ -24,10 +24,11 @@ pub use types::{
 
 use super::rebalance::rebalance;
 use super::{Budget, MatchOutcome, Matcher};
-use crate::model::{Instance, RequestId, Stop};
+use crate::model::{Instance, Limit, RequestId, Stop, Termination};
 use crate::routing::Holding;
 use crate::Error;
 use rayon::prelude::*;
+use ridematch_solvers::set_packing::{Cut as IlpCut, CutReason as IlpCutReason};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 use travel::Travel;
@@ -52,8 +53,8 @@ pub const SETTINGS: [&str; 13] = [
 /// Steps 1 and 2 (§1.3–1.4): the RV graph, then every vehicle's trips, in parallel over vehicles.
 ///
 /// # Errors
-/// Only for a vehicle whose onboard passengers cannot all be dropped off in time (impossible in a
-/// valid instance).
+/// Only for a vehicle whose onboard passengers cannot all be dropped off in time, alone or on its
+/// current plan (impossible in a valid instance).
 pub fn trip_graph(inst: &Instance, cfg: &AlonsoMoraConfig) -> Result<TripGraph, Error> {
     trip_graph_until(inst, cfg, None)
 }
@@ -142,6 +143,7 @@ pub fn trip_problem(inst: &Instance, cfg: &AlonsoMoraConfig, graph: &TripGraph) 
             .collect(),
         k_max: inst.vehicles().iter().map(|v| cfg.k_max(inst, v.id)).max().unwrap_or(0),
         c_ko: cfg.c_ko,
+        needs_trip: graph.empty.iter().enumerate().filter(|(_, (_, route))| route.is_none()).map(|(v, _)| v).collect(),
     }
 }
 
@@ -160,18 +162,31 @@ impl Matcher for AlonsoMora {
         let problem = trip_problem(inst, cfg, &graph);
         let mut limits = cfg.ilp_limits();
         let left = deadline.map(|d| d.saturating_duration_since(start).as_secs_f64());
+        let budget_binds = left.is_some_and(|l| limits.time_limit_s.is_none_or(|own| l < own));
         limits.time_limit_s = Budget { wall_clock_s: left }.cap(limits.time_limit_s);
         let sel = solve_trips_with(&problem, &limits)?;
         let ilp_time = start.elapsed();
-        let mut plans: Vec<Vec<Stop>> = graph.empty.iter().map(|(_, p)| p.clone()).collect();
+        let mut plans: Vec<Option<Vec<Stop>>> = graph.empty.iter().map(|(_, p)| p.clone()).collect();
         let mut served = vec![false; graph.requests.len()];
         for &e in &sel.chosen {
             let t = &graph.trips[e];
-            plans[t.vehicle.index()] = t.plan.clone();
+            plans[t.vehicle.index()] = Some(t.plan.clone());
             for r in &problem.edges[e].requests {
                 served[*r] = true;
             }
         }
+        let plans: Vec<Vec<Stop>> = plans
+            .into_iter()
+            .enumerate()
+            .map(|(v, p)| {
+                p.ok_or_else(|| {
+                    Error::internal(
+                        "--algo alonso-mora",
+                        format!("the trip ILP gave vehicle {v}, which has no empty trip, no trip"),
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?;
         let ignored: Vec<RequestId> =
             graph.requests.iter().zip(&served).filter(|(_, &s)| !s).map(|(&r, _)| r).collect();
         let start = Instant::now();
@@ -185,17 +200,39 @@ impl Matcher for AlonsoMora {
         };
         let cost_s = times.rv + times.rtv;
         let solution_s = times.ilp + times.rebalancing;
-        let d = details(cfg, budget, &graph, sel.details, times);
+        let termination = termination(&graph.cuts, &sel.details.cuts, budget_binds);
+        let d = details(cfg, budget, &graph, sel.details, times, &termination);
         let value = serde_json::to_value(&d)
             .map_err(|e| Error::invalid("--algo alonso-mora", format!("internal error: details: {e}")))?;
         Ok(MatchOutcome {
             plans,
             holding: Holding::Reassignable,
             timing: crate::model::Timing { cost_s, solution_s, total_s: cost_s + solution_s },
+            termination,
             details: BTreeMap::from([("alonso_mora".to_string(), value)]),
             rebalancing: moves,
         })
     }
+}
+
+/// How a run ended: cut by every limit that cut an RTV enumeration (`rtv`) or an ILP part (`ilp`),
+/// else complete (a heuristic: the ILP's proof, `details.alonso_mora.ilp.proven_optimal`, is over the
+/// trips generated). An ILP time-limit cut is the per-call budget's when `budget_binds` (the time left
+/// of the budget was below `ilp_time_limit_s`).
+pub fn termination(rtv: &[Cut], ilp: &[IlpCut], budget_binds: bool) -> Termination {
+    let rtv = rtv.iter().map(|c| match c.reason {
+        CutReason::TimeBudget => Limit::TimeBudget,
+        CutReason::TripCap => Limit::TripCap,
+        CutReason::Deadline => Limit::WallClockBudget,
+    });
+    let ilp = ilp.iter().map(|c| match c.reason {
+        IlpCutReason::TimeLimit if budget_binds => Limit::WallClockBudget,
+        IlpCutReason::TimeLimit => Limit::TimeLimit,
+        IlpCutReason::NodeLimit => Limit::NodeLimit,
+        IlpCutReason::ColumnCap => Limit::ColumnCap,
+        IlpCutReason::BackendUnproven | IlpCutReason::BackendFailed => Limit::Backend,
+    });
+    Termination::cut(rtv.chain(ilp))
 }
 
 fn details(
@@ -204,15 +241,13 @@ fn details(
     graph: &TripGraph,
     ilp: IlpDetails,
     timing_s: PhaseTimes,
+    termination: &Termination,
 ) -> AlonsoMoraDetails {
     let mut trips_by_size: BTreeMap<usize, usize> = BTreeMap::new();
     for t in &graph.trips {
         *trips_by_size.entry(t.requests.len()).or_default() += 1;
     }
-    let time_cut =
-        |c: &ridematch_solvers::set_packing::Cut| c.reason == ridematch_solvers::set_packing::CutReason::TimeLimit;
-    let wall_clock_cut = graph.cuts.iter().any(|c| matches!(c.reason, CutReason::TimeBudget | CutReason::Deadline))
-        || ilp.cuts.iter().any(time_cut);
+    let wall_clock_cut = termination.is_wall_clock();
     AlonsoMoraDetails {
         config: *cfg,
         budget_wall_clock_s: budget.seconds(),
@@ -223,6 +258,7 @@ fn details(
         trips: graph.trips.len(),
         trips_by_size,
         forced_edges: graph.trips.iter().filter(|t| t.forced).count(),
+        without_empty_trip: graph.empty.iter().filter(|(_, route)| route.is_none()).count(),
         budget_cuts: graph.cuts.clone(),
         triangle_inequality: graph.triangle_inequality,
         rtv_complete: graph.triangle_inequality && graph.cuts.is_empty(),

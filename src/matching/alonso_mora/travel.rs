@@ -18,14 +18,26 @@ pub(super) struct Travel<'a> {
     pub inst: &'a Instance,
     pub cost: RouteCost,
     max_exact_stops: usize,
-    empty: Vec<Route>,
+    empty: Vec<Empty>,
 }
+
+/// A vehicle's base: the cost every trip cost is measured from, and `σ*(v, ∅)` when it has one.
+pub(super) type Empty = (Seconds, Option<Vec<Stop>>);
 
 impl<'a> Travel<'a> {
     /// Prepares `σ*(v, ∅)` for every vehicle: exhaustive when small enough, else the onboard order of
     /// the current plan (feasible whenever dropping stops cannot make a plan later), else exhaustive.
+    ///
+    /// Without the triangle inequality (zone networks) a vehicle's onboard riders may have no route of
+    /// their own in time while its current plan, through a pickup's zone, is feasible: such a vehicle
+    /// has no empty trip, and its costs are measured from its current plan (its status-quo trip costs
+    /// 0); the ILP then gives it exactly one of its trips.
+    ///
+    /// # Errors
+    /// A vehicle with neither a route for its onboard riders nor a feasible current plan (impossible in
+    /// a valid instance).
     pub fn new(inst: &'a Instance, cost: RouteCost, max_exact_stops: usize) -> Result<Self, Error> {
-        let empty: Result<Vec<Route>, Error> = inst
+        let empty: Result<Vec<Empty>, Error> = inst
             .vehicles()
             .par_iter()
             .map(|veh| {
@@ -48,24 +60,35 @@ impl<'a> Travel<'a> {
                         }
                     })
                 };
-                found.ok_or_else(|| {
-                    Error::invalid(
+                if let Some((c, plan)) = found {
+                    return Ok((c, Some(plan)));
+                }
+                // No route of the onboard riders alone: the current plan is the base (with no
+                // assigned request, it is such a route itself).
+                match PlanView::new(inst, veh.id, &veh.plan) {
+                    Some(p) => Ok((p.cost(cost), veh.assigned.is_empty().then(|| veh.plan.clone()))),
+                    None => Err(Error::invalid(
                         format!("vehicles[{}]", veh.id.index()),
                         "its onboard passengers cannot all be dropped off in time",
-                    )
-                })
+                    )),
+                }
             })
             .collect();
         Ok(Travel { inst, cost, max_exact_stops, empty: empty? })
     }
 
-    /// `σ*(v, ∅)`: its absolute cost and its stops.
-    pub fn empty(&self, v: VehicleId) -> &Route {
-        &self.empty[v.index()]
+    /// The base cost of `v`: `cost(σ*(v, ∅))`, or its current plan's when it has no empty trip.
+    pub fn base(&self, v: VehicleId) -> Seconds {
+        self.empty[v.index()].0
     }
 
-    /// Every vehicle's `σ*(v, ∅)`, in vehicle order.
-    pub fn into_empty(self) -> Vec<Route> {
+    /// `σ*(v, ∅)`'s stops, when `v` has an empty trip.
+    pub fn empty_route(&self, v: VehicleId) -> Option<&[Stop]> {
+        self.empty[v.index()].1.as_deref()
+    }
+
+    /// Every vehicle's base cost and `σ*(v, ∅)`, in vehicle order.
+    pub fn into_empty(self) -> Vec<Empty> {
         self.empty
     }
 
@@ -84,7 +107,7 @@ impl<'a> Travel<'a> {
         trip: &[RequestId],
         sub: impl Fn(&[RequestId]) -> Option<&'s [Stop]>,
     ) -> Option<Route> {
-        let base = self.empty(v).0;
+        let base = self.base(v);
         let inserted = self.insertion(v, trip, sub);
         if !self.is_exact(v, trip.len()) {
             return inserted;
@@ -102,14 +125,14 @@ impl<'a> Travel<'a> {
         trip: &[RequestId],
         sub: impl Fn(&[RequestId]) -> Option<&'s [Stop]>,
     ) -> Option<Route> {
-        let base = self.empty(v).0;
+        let base = self.base(v);
         let mut best: Option<Route> = None;
         let mut stats = SearchStats::default();
         let mut rest = Vec::with_capacity(trip.len());
         for (k, &x) in trip.iter().enumerate() {
             rest.clear();
             rest.extend(trip.iter().enumerate().filter(|&(i, _)| i != k).map(|(_, &r)| r));
-            let plan = if rest.is_empty() { Some(self.empty(v).1.as_slice()) } else { sub(&rest) };
+            let plan = if rest.is_empty() { self.empty_route(v) } else { sub(&rest) };
             let Some(view) = plan.and_then(|p| PlanView::new(self.inst, v, p)) else { continue };
             if let Some(p) = insert_request(&view, x, self.cost, &mut stats) {
                 if best.as_ref().is_none_or(|b| p.cost - base < b.0) {
@@ -122,6 +145,6 @@ impl<'a> Travel<'a> {
 
     /// The incremental cost of `plan`, a feasible plan of `v` (the status-quo route).
     pub fn plan_cost(&self, v: VehicleId, plan: &[Stop]) -> Option<Seconds> {
-        PlanView::new(self.inst, v, plan).map(|p| p.cost(self.cost) - self.empty(v).0)
+        PlanView::new(self.inst, v, plan).map(|p| p.cost(self.cost) - self.base(v))
     }
 }

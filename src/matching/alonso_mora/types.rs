@@ -63,8 +63,11 @@ pub struct TripGraph {
     pub trips: Vec<Trip>,
     /// Every vehicle whose enumeration was cut, in vehicle order.
     pub cuts: Vec<Cut>,
-    /// Per vehicle, the cost and route of `σ*(v, ∅)` (onboard drop-offs only).
-    pub empty: Vec<(Seconds, Vec<Stop>)>,
+    /// Per vehicle, the base cost of its trip costs and its empty trip `σ*(v, ∅)` (onboard drop-offs
+    /// only). Without the triangle inequality a vehicle may have no empty trip (its onboard riders
+    /// alone cannot be dropped off in time, while its current plan through a pickup's zone can): then
+    /// the route is `None`, the base is its current plan's cost, and the ILP gives it one of its trips.
+    pub empty: Vec<(Seconds, Option<Vec<Stop>>)>,
     /// Whether the network has the triangle inequality (then the RR filter and the sub-trip rule lose
     /// no feasible trip; without it they are heuristic).
     pub triangle_inequality: bool,
@@ -102,6 +105,8 @@ pub struct TripProblem {
     pub k_max: usize,
     /// The penalty per ignored request; `None`: lexicographic (most served, then least cost).
     pub c_ko: Option<i64>,
+    /// Vehicles (indices, ascending) without an empty trip: each must take exactly one of its trips.
+    pub needs_trip: Vec<usize>,
 }
 
 /// The chosen trips and how they were found.
@@ -195,6 +200,10 @@ pub struct AlonsoMoraDetails {
     pub trips_by_size: BTreeMap<usize, usize>,
     /// Status-quo edges inserted without enumeration.
     pub forced_edges: usize,
+    /// Vehicles without an empty trip (their onboard riders alone cannot be dropped off in time, which
+    /// only a network without the triangle inequality allows): the ILP gave each one of its trips.
+    #[serde(default)]
+    pub without_empty_trip: usize,
     /// Vehicles whose enumeration was cut (`time-budget`, `trip-cap` or `deadline`).
     pub budget_cuts: Vec<Cut>,
     /// Whether the network has the triangle inequality. Without it the RR filter and the sub-trip

@@ -22,7 +22,7 @@ pub mod arc;
 pub mod set_packing;
 
 use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COLUMNS, MAX_SECONDS};
-use crate::model::{Instance, Stop};
+use crate::model::{self, Instance, Stop, Termination};
 use crate::routing::{check_plan, Holding, RouteCost};
 use crate::Error;
 use ridematch_solvers::lp::{ilp_backend, IlpStatus};
@@ -327,6 +327,26 @@ pub fn total(inst: &Instance, plans: &[Vec<Stop>], holding: Holding, objective: 
         .sum()
 }
 
+/// How a solve that ended with `status` and `cut` terminated: proven optimal, or cut by the limit. A
+/// `time-limit` cut is the per-call budget's when the budget was the smaller of it and `own_time_limit_s`.
+fn termination(status: ExactStatus, cut: Option<&Cut>, budget: &Budget, own_time_limit_s: Option<f64>) -> Termination {
+    if status == ExactStatus::Optimal {
+        return Termination::ProvenOptimal;
+    }
+    let limit = match cut.map(|c| c.limit) {
+        Some(Limit::TimeLimit) => match (budget.seconds(), own_time_limit_s) {
+            (Some(b), Some(o)) if b < o => model::Limit::WallClockBudget,
+            (Some(_), None) => model::Limit::WallClockBudget,
+            _ => model::Limit::TimeLimit,
+        },
+        Some(Limit::MaxColumns | Limit::MaxArcs) => model::Limit::ColumnCap,
+        Some(Limit::MaxRouteNodes) => model::Limit::RouteNodeCap,
+        // Not proven without a recorded limit: the backend gave no proof.
+        Some(Limit::BackendError) | None => model::Limit::Backend,
+    };
+    Termination::cut([limit])
+}
+
 /// The exact matcher.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Exact {
@@ -355,6 +375,7 @@ impl Matcher for Exact {
         };
         let holding = if cfg.committed_reassignable { Holding::Reassignable } else { Holding::Own };
         let objective_value = total(inst, &solved.plans, holding, cfg.objective);
+        let termination = termination(solved.status, solved.cut.as_ref(), budget, self.config.time_limit_s);
         let details = ExactDetails {
             config: self.config,
             budget_wall_clock_s: budget.seconds(),
@@ -379,6 +400,7 @@ impl Matcher for Exact {
             plans: solved.plans,
             holding,
             timing: phases.timing(),
+            termination,
             details: out,
             rebalancing: Vec::new(),
         })

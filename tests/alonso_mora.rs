@@ -23,7 +23,7 @@ use ridematch::matching::alonso_mora::{
 };
 use ridematch::matching::exact::{Exact, ExactConfig, Objective};
 use ridematch::matching::{solve, Budget, Matcher, Settings};
-use ridematch::model::{Instance, RequestId, Seconds, Solution, Stop, VehicleId};
+use ridematch::model::{Instance, Limit, RequestId, Seconds, Solution, Stop, Termination, VehicleId};
 use ridematch::network::downtown;
 use ridematch::routing::{best_route, check_plan, Holding, PlanView, RouteCost};
 use serde_json::json;
@@ -637,6 +637,13 @@ fn ilp_work_limits_are_recorded() {
         let multi = d.ilp.parts - d.ilp.parts_by_enumeration;
         assert!(multi > 0, "the batch has a part with two vehicles");
         assert!(!d.ilp.proven_optimal && !d.ilp.cuts.is_empty() && !d.wall_clock_cut, "{fixing}");
+        // The typed termination: cut by the deterministic ILP limits only, so reproducible.
+        assert!(sol.termination.is_cut() && !sol.termination.is_wall_clock(), "{:?}", sol.termination);
+        assert!(
+            sol.termination.limits().iter().all(|l| matches!(l, Limit::ColumnCap | Limit::NodeLimit)),
+            "{:?}",
+            sol.termination
+        );
         for c in &d.ilp.cuts {
             assert!(c.columns > 1 && c.part < d.ilp.parts, "{c:?}");
             let reason = serde_json::to_value(c.reason).unwrap();
@@ -646,6 +653,8 @@ fn ilp_work_limits_are_recorded() {
         let full = am_details(&solve(&AlonsoMora::new(settings(&["rtv_time_budget_s=unlimited"])), &inst).unwrap());
         assert!(full.ilp.proven_optimal && full.ilp.cuts.is_empty() && full.ilp.objective <= d.ilp.objective);
     }
+    let full = solve(&AlonsoMora::new(settings(&["rtv_time_budget_s=unlimited"])), &inst).unwrap();
+    assert_eq!(full.termination, Termination::Complete);
 }
 
 /// `preset=exact` takes the limits set with it: an RTV budget and an ILP time limit bound the run; a
@@ -669,6 +678,11 @@ fn exact_preset_honours_user_limits() {
     assert_eq!(
         d.wall_clock_cut,
         d.budget_cuts.iter().any(|c| c.reason == ridematch::matching::alonso_mora::CutReason::TimeBudget)
+    );
+    assert_eq!(sol.termination.limits().contains(&Limit::TimeBudget), d.wall_clock_cut, "{:?}", sol.termination);
+    assert_eq!(
+        sol.termination.limits().contains(&Limit::TripCap),
+        d.budget_cuts.iter().any(|c| c.reason == ridematch::matching::alonso_mora::CutReason::TripCap)
     );
 }
 

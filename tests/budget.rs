@@ -6,9 +6,9 @@
 use ridematch::check::check_solution;
 use ridematch::generate::{generate_batch, BatchConfig, DemandModel, OdSampler};
 use ridematch::matching::alonso_mora::{AlonsoMora, AlonsoMoraConfig, AlonsoMoraDetails, CutReason};
-use ridematch::matching::exact::{Exact, ExactDetails, ExactStatus, Limit};
+use ridematch::matching::exact::{Exact, ExactConfig, ExactDetails, ExactStatus, Limit};
 use ridematch::matching::{solve, solve_within, Budget, MatchOutcome, Matcher, StatusQuo};
-use ridematch::model::{Instance, NodeId, Solution, VehicleId};
+use ridematch::model::{self, Instance, NodeId, Solution, Termination, VehicleId};
 use ridematch::network::{downtown, TravelTimes};
 use ridematch::routing::Holding;
 use ridematch::ErrorKind;
@@ -73,7 +73,15 @@ fn exact_cut_by_a_tiny_budget_says_so() {
     assert_eq!(d.cut.as_ref().map(|c| c.limit), Some(Limit::TimeLimit), "{d:?}");
     assert_eq!(d.budget_wall_clock_s, Some(0.0));
     assert_eq!(d.config.time_limit_s, None);
+    // The typed termination names the budget (not the solver's own limit) and says it is wall clock.
+    assert_eq!(sol.termination, Termination::cut([model::Limit::WallClockBudget]));
+    assert!(sol.termination.is_wall_clock());
+    // The solver's own, smaller limit is a `time-limit` cut.
+    let own = Exact { config: ExactConfig { time_limit_s: Some(1e-9), ..ExactConfig::default() } };
+    let (sol, _) = solve_within(&own, &inst, &Budget::wall_clock(3600.0)).unwrap();
+    assert_eq!(sol.termination, Termination::cut([model::Limit::TimeLimit]));
     // Same instance without a budget: proven optimal, nothing recorded about a budget.
+    assert_eq!(solve(&Exact::default(), &inst).unwrap().termination, Termination::ProvenOptimal);
     let full = exact_details(&solve(&Exact::default(), &inst).unwrap());
     assert_eq!(full.status, ExactStatus::Optimal);
     assert!(full.cut.is_none() && full.budget_wall_clock_s.is_none());
@@ -98,9 +106,12 @@ fn alonso_mora_cut_by_a_tiny_budget_says_so() {
     assert!(!d.budget_cuts.iter().any(|c| c.reason == CutReason::TimeBudget), "no own RTV budget is set");
     assert!(!d.rtv_complete);
     assert_eq!(d.budget_wall_clock_s, Some(0.0));
+    assert!(sol.termination.limits().contains(&model::Limit::WallClockBudget), "{:?}", sol.termination);
+    assert!(sol.termination.is_wall_clock());
     let free = solve(&am, &inst).unwrap();
     let free_d = am_details(&free);
     assert!(!free_d.wall_clock_cut && free_d.budget_wall_clock_s.is_none());
+    assert!(!free.termination.is_wall_clock(), "{:?}", free.termination);
     let (roomy, _) = solve_within(&am, &inst, &Budget::wall_clock(3600.0)).unwrap();
     assert!(!am_details(&roomy).wall_clock_cut);
     assert_eq!(roomy.vehicles, free.vehicles);

@@ -769,7 +769,7 @@ fn header_and_vehicle_list_faults_are_rejected() {
         messages(&inst, &sol),
         vec![
             "format: expected 'ridematch-solution', found 'other'",
-            "version: this build reads version 1, found 7",
+            "version: this build reads version 2, found 7",
             "vehicles[2]: vehicle 1 is listed twice",
             "vehicles[3]: unknown vehicle 9",
         ]

@@ -374,7 +374,17 @@ fn exit_codes_are_distinct() {
     v["version"] = Value::from(99);
     write(&wrong, &v);
     let stderr = exits(2, &["check", "--instance", s(&inst), "--solution", s(&wrong)]);
-    assert!(stderr.contains("version: this build reads version 1, found 99"), "{stderr}");
+    assert!(stderr.contains("version: this build reads version 2, found 99"), "{stderr}");
+    // A version-1 file (no `termination`) is refused by its version, with the reason.
+    let mut v = read(&fixture("solution.json"));
+    v["version"] = Value::from(1);
+    v.as_object_mut().unwrap().remove("termination");
+    write(&wrong, &v);
+    let stderr = exits(2, &["check", "--instance", s(&inst), "--solution", s(&wrong)]);
+    assert!(
+        stderr.contains("version: this build reads version 2, found 1 (version 1 has no `termination`"),
+        "{stderr}"
+    );
 }
 
 /// Defect: a study's files were written one by one, so `tu --out DIR` with DIR/report.md a folder

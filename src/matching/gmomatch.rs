@@ -2,10 +2,11 @@
 //! request–vehicle assignment) and Step 2 (maximum-weight matching on the vehicle graph to merge
 //! riders), until no request is left or Step 1 finds no feasible link.
 
-use super::settings::{Limit, Number, Switch};
+use super::rebalance::rebalance;
+use super::settings::{Limit as CountLimit, Number, Switch};
 use super::step1::{self, ExactRule, Fleet, LinkSpec, Reach};
 use super::{Budget, MatchOutcome, Matcher, Phases, Settings, MAX_COUNT, MAX_EXHAUSTIVE_PASSENGERS};
-use crate::model::{Instance, RequestId, Seconds, VehicleId};
+use crate::model::{Instance, Limit, RequestId, Seconds, Termination, VehicleId};
 use crate::routing::{merge_cost, merge_tour, Holding, PlanView, RouteCost, SearchStats};
 use crate::Error;
 use ridematch_solvers::matching::{max_weight_matching, Objective, WeightedGraph};
@@ -70,6 +71,10 @@ pub struct GmoConfig {
     pub step2: bool,
     /// `max_iterations = 1..=10^7|unlimited` (default unlimited): cap on main iterations.
     pub max_iterations: Option<usize>,
+    /// `rebalancing = off|on` (default off): send idle vehicles toward the origins of the requests left
+    /// unserved (as Simonetto's option; not part of the paper's method).
+    #[serde(default)]
+    pub rebalancing: bool,
 }
 
 impl Default for GmoConfig {
@@ -83,6 +88,7 @@ impl Default for GmoConfig {
             max_candidates: None,
             step2: true,
             max_iterations: None,
+            rebalancing: false,
         }
     }
 }
@@ -97,9 +103,10 @@ struct GmoOptions {
     step1: Option<Step1Solver>,
     occupancy: Option<Occupancy>,
     exhaustive_max_passengers: Option<Number<0, { MAX_EXHAUSTIVE_PASSENGERS as u64 }>>,
-    max_candidates: Option<Limit<{ MAX_COUNT as u64 }>>,
+    max_candidates: Option<CountLimit<{ MAX_COUNT as u64 }>>,
     step2: Option<Switch>,
-    max_iterations: Option<Limit<{ MAX_COUNT as u64 }>>,
+    max_iterations: Option<CountLimit<{ MAX_COUNT as u64 }>>,
+    rebalancing: Option<Switch>,
 }
 
 impl GmoConfig {
@@ -119,6 +126,7 @@ impl GmoConfig {
             max_candidates: o.max_candidates.map_or(d.max_candidates, |l| l.0),
             step2: o.step2.map_or(d.step2, Switch::on),
             max_iterations: o.max_iterations.map_or(d.max_iterations, |l| l.0),
+            rebalancing: o.rebalancing.map_or(d.rebalancing, Switch::on),
         })
     }
 
@@ -273,14 +281,22 @@ impl Matcher for GmoMatch {
             positions_checked: stats.positions,
             step1_lp_fallbacks: lp_fallbacks,
         };
+        // Rebalancing (off by default): idle vehicles toward the requests still unserved.
+        let moves = if cfg.rebalancing { phases.solution(|| rebalance(inst, &st.plans, &pool))? } else { Vec::new() };
         let mut details = BTreeMap::new();
         details.insert("gmomatch".into(), serde_json::to_value(record).expect("the details serialise"));
+        // A heuristic: complete when it ran to its end, cut when the iteration cap stopped it.
+        let termination = match stop {
+            StopReason::MaxIterations => Termination::cut([Limit::IterationCap]),
+            StopReason::NoRequests | StopReason::NoFeasibleLink => Termination::Complete,
+        };
         Ok(MatchOutcome {
             plans: st.plans,
             holding: Holding::Own,
             timing: phases.timing(),
+            termination,
             details,
-            rebalancing: Vec::new(),
+            rebalancing: moves,
         })
     }
 }

@@ -215,9 +215,46 @@ pub(crate) fn clip_middle(s: &str) -> String {
     format!("{head} … {tail}")
 }
 
+/// A float for a message: as Rust prints it when moderate (`0.25`, `1800`, `-3`), in exponent form when
+/// huge or tiny (`1e308`, `-2.5e-7`), never as a 309-digit number; `NaN`, `inf` and `-inf` as such.
+/// Every range message that echoes a float uses it.
+///
+/// ```
+/// assert_eq!(ridematch::short_number(1e308), "1e308");
+/// assert_eq!(ridematch::short_number(-1e308), "-1e308");
+/// assert_eq!(ridematch::short_number(0.25), "0.25");
+/// assert_eq!(ridematch::short_number(1.5e-7), "1.5e-7");
+/// ```
+pub fn short_number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn short_numbers_stay_short() {
+        for (x, text) in [
+            (1e308, "1e308"),
+            (-1e308, "-1e308"),
+            (f64::MAX, "1.7976931348623157e308"),
+            (1e15, "1e15"),
+            (999_999.5, "999999.5"),
+            (0.0001, "0.0001"),
+            (0.00001, "1e-5"),
+            (0.0, "0"),
+            (-3.0, "-3"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(short_number(x), text);
+        }
+    }
 
     #[test]
     fn within_keeps_the_kind() {

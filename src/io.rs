@@ -76,6 +76,61 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     })
 }
 
+/// Rows as CSV bytes: a header from the row type's field names, then one record per row, quoted where
+/// needed (RFC 4180), `\n` line ends. Every CSV file the toolkit writes goes through it or through
+/// [`csv_records`]. `name` (the file's name) says which table in an error.
+///
+/// # Errors
+/// A row the `csv` crate cannot write (a nested field: a bug), as an internal error.
+pub fn csv_bytes<T: Serialize>(name: &str, rows: &[T]) -> Result<Vec<u8>, Error> {
+    let fail = |e: &dyn std::fmt::Display| Error::internal(name.to_string(), e.to_string());
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(|e| fail(&e))?;
+    }
+    w.into_inner().map_err(|e| fail(&e))
+}
+
+/// A header and rows of text cells as CSV bytes, as [`csv_bytes`] writes them (rows may differ in
+/// length from the header).
+///
+/// # Errors
+/// None in practice (the writer writes to memory); an internal error naming `name` otherwise.
+pub fn csv_records<R: AsRef<[String]>>(name: &str, header: &[&str], rows: &[R]) -> Result<Vec<u8>, Error> {
+    let fail = |e: &dyn std::fmt::Display| Error::internal(name.to_string(), e.to_string());
+    let mut w = csv::WriterBuilder::new().flexible(true).from_writer(Vec::new());
+    w.write_record(header).map_err(|e| fail(&e))?;
+    for r in rows {
+        w.write_record(r.as_ref()).map_err(|e| fail(&e))?;
+    }
+    w.into_inner().map_err(|e| fail(&e))
+}
+
+/// Every link of `net` as CSV `from,to,length_m,free_flow_s` (0-based node indices), in link order:
+/// `ridematch network --links-csv`.
+///
+/// # Errors
+/// As [`csv_bytes`].
+pub fn links_csv(net: &crate::network::RoadNetwork) -> Result<Vec<u8>, Error> {
+    #[derive(Serialize)]
+    struct Row {
+        from: usize,
+        to: usize,
+        length_m: crate::units::Metres,
+        free_flow_s: Seconds,
+    }
+    let rows: Vec<Row> = net
+        .links()
+        .map(|(_, from, to, link)| Row {
+            from: from.index(),
+            to: to.index(),
+            length_m: link.length_m,
+            free_flow_s: link.free_flow_s,
+        })
+        .collect();
+    csv_bytes("links CSV", &rows)
+}
+
 /// Builds the free-flow oracle of a NET spec.
 pub fn oracle_for(spec: &str) -> Result<Arc<TravelTimes>, Error> {
     let net = NetSpec::parse(spec)?.load()?;
@@ -195,11 +250,21 @@ pub fn write_dir<T>(
     }
     std::fs::create_dir_all(parent).map_err(io(parent))?;
     let staging = parent.join(format!(".{}.staging-{}", name.to_string_lossy(), std::process::id()));
+    // The staging folder is ours, not the user's: a failure in it is said of `dir` and its files.
+    let as_target = |e: Error| match e {
+        Error::Io { path, source } => match path.strip_prefix(&staging) {
+            Ok(rel) if rel.as_os_str().is_empty() => Error::Io { path: dir.into(), source },
+            Ok(rel) => Error::Io { path: dir.join(rel), source },
+            Err(_) => Error::Io { path, source },
+        },
+        e => e,
+    };
     if staging.exists() {
-        std::fs::remove_dir_all(&staging).map_err(io(&staging))?;
+        std::fs::remove_dir_all(&staging).map_err(io(&staging)).map_err(as_target)?;
     }
-    std::fs::create_dir(&staging).map_err(io(&staging))?;
-    let result = write(&staging).and_then(|value| move_into_place(&staging, dir).map(|files| (value, files)));
+    std::fs::create_dir(&staging).map_err(io(&staging)).map_err(as_target)?;
+    let result =
+        write(&staging).map_err(as_target).and_then(|value| move_into_place(&staging, dir).map(|files| (value, files)));
     if staging.exists() {
         let _ = std::fs::remove_dir_all(&staging);
     }

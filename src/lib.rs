@@ -48,4 +48,4 @@ pub mod sim;
 pub mod study;
 pub mod units;
 
-pub use error::{Error, ErrorKind, MAX_SHOWN_PROBLEMS};
+pub use error::{short_number, Error, ErrorKind, MAX_SHOWN_PROBLEMS};

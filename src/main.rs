@@ -12,6 +12,7 @@ use ridematch::io::{load_instance, load_solution, write_atomic, write_dir, write
 use ridematch::matching::{self, Settings};
 use ridematch::network::{NetSpec, TravelTimes};
 use ridematch::routing::Holding;
+use ridematch::short_number;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -258,15 +259,6 @@ fn value_name(v: &impl ValueEnum) -> String {
     v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
 }
 
-/// A float for a message: plain when moderate, in exponent form when huge or tiny (never 309 digits).
-fn short(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
-
 #[derive(Subcommand)]
 enum Generate {
     /// One batch (update time) with a pool of requests and a fleet.
@@ -429,10 +421,15 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Network { network, links_csv } => {
             let loaded = NetSpec::parse(&network)?.load()?;
             let net = &loaded.network;
+            // The whole network is checked (its oracle built) before anything is written. A TNTP
+            // network's error names its net file already; any other names the network given.
+            let tt = loaded.oracle().map_err(|e| match &loaded.net_file {
+                Some(_) => e,
+                None => ridematch::Error::invalid(format!("--network {network}"), e.to_string()),
+            })?;
             if let Some(path) = &links_csv {
-                write_atomic(path, &links_csv_bytes(net)?)?;
+                write_atomic(path, &ridematch::io::links_csv(net)?)?;
             }
-            let tt = loaded.oracle()?;
             let zones = net.nodes().filter(|(_, n)| !n.through).count();
             let bounds = net.bounds();
             let json = serde_json::json!({
@@ -453,27 +450,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-/// Every link of `net` as CSV rows `from,to,length_m,free_flow_s`, in link order.
-fn links_csv_bytes(net: &ridematch::network::RoadNetwork) -> anyhow::Result<Vec<u8>> {
-    #[derive(serde::Serialize)]
-    struct Row {
-        from: usize,
-        to: usize,
-        length_m: ridematch::units::Metres,
-        free_flow_s: ridematch::units::Seconds,
-    }
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for (_, from, to, link) in net.links() {
-        w.serialize(Row {
-            from: from.index(),
-            to: to.index(),
-            length_m: link.length_m,
-            free_flow_s: link.free_flow_s,
-        })?;
-    }
-    Ok(w.into_inner()?)
 }
 
 fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
@@ -548,11 +524,12 @@ fn reproduce_paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
     };
     let cfg = PaperConfig { seeds: a.seeds, quick: a.quick, network };
     let (grid, runs) = runs(&cfg)?;
+    // Every input is read before the first run.
+    let gap = if a.gap.is_file() { Some(ridematch::report::paper::read_gap_reference(&a.gap)?) } else { None };
     let bar = progress_bar(runs.len() as u64, "{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})");
     let started = Instant::now();
     let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, Shard::ALL, a.jobs, &a.out, &|_| bar.inc(1))?;
     bar.finish_and_clear();
-    let gap = if a.gap.is_file() { Some(ridematch::report::paper::read_gap_reference(&a.gap)?) } else { None };
     let (report, files) = write_dir(&a.out, |staging| {
         ridematch::report::paper::write_paper_report(&outcome.records, gap.as_ref(), staging)
     })?;
@@ -748,11 +725,11 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
 
 fn generate(a: BatchArgs) -> anyhow::Result<ExitCode> {
     if !(0.0..=1.0).contains(&a.enroute) {
-        anyhow::bail!("--enroute: {} must be a fraction in [0, 1]", short(a.enroute));
+        anyhow::bail!("--enroute: {} must be a fraction in [0, 1]", short_number(a.enroute));
     }
     let flexibility_s =
         ridematch::model::round_to_i64(a.flexibility_min * 60.0).filter(|&s| s >= 0).with_context(|| {
-            format!("--flexibility-min: {} is not a non-negative number of minutes", short(a.flexibility_min))
+            format!("--flexibility-min: {} is not a non-negative number of minutes", short_number(a.flexibility_min))
         })?;
     let (oracle, sampler) = network_and_demand(&a.network, a.demand)?;
     let cfg = BatchConfig {

@@ -750,3 +750,84 @@ fn a_plan_with_a_pool_request_is_refused() {
     std::fs::write(&path, serde_json::to_string_pretty(&inst).unwrap()).unwrap();
     load_instance(&path).expect("the plan of an assigned request is valid");
 }
+
+/// The names in folder `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+/// `network --links-csv` on a network it refuses names the input file and writes nothing: a link too
+/// long for the oracle (refused by the importer, with the number as given), and links each in range
+/// whose shortest path overflows the oracle's tables (found when the oracle is built, which is before
+/// the CSV is written).
+#[test]
+fn links_csv_of_a_bad_network_is_not_written() {
+    let small =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/osmnx/small.json")).unwrap();
+    let long = small.replacen("\"length\": 111.2", "\"length\": 1e30", 1);
+    let overflow = small
+        .replace("\"length\": 120.0", "\"length\": 4294967294")
+        .replace("\"length\": 84.3", "\"length\": 4294967294");
+    for (name, text, fragments) in [
+        ("long.json", long, vec!["links[0].length", "1e30 m is too long"]),
+        ("overflow.json", overflow, vec!["--network osmnx:", "exceeds"]),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let net = dir.path().join(name);
+        std::fs::write(&net, text).unwrap();
+        let before = listing(dir.path());
+        let csv = dir.path().join("links.csv");
+        let spec = format!("osmnx:{}", net.display());
+        let (code, stderr) = fails(&["network", "--network", &spec, "--links-csv", csv.to_str().unwrap()]);
+        assert_eq!(code, 2, "{stderr}");
+        assert_mentions(&stderr, &fragments);
+        assert_mentions(&stderr, &[&net.display().to_string()]);
+        assert!(!stderr.contains("9223372036854775807"), "the number as given: {stderr}");
+        assert_eq!(listing(dir.path()), before, "{name}: nothing written");
+    }
+}
+
+/// Range messages print floats short: 1e308 as `1e308`, not as 309 digits.
+#[test]
+fn scenario_range_messages_print_huge_numbers_short() {
+    let base = "version = 1\nupdate_interval_s = 30\n[demand]\ntrips = 20\nshared_share = 0.5\nstart = \"07:45\"\n\
+                end = \"07:50\"\n[fleet]\nsize = 2\ncapacity = 4\n";
+    let dir = tempfile::tempdir().unwrap();
+    for (field, text) in [
+        ("flexibility_min", format!("flexibility_min = 1e308\n{base}")),
+        ("end_cap_h", format!("end_cap_h = 1e308\n{base}")),
+        ("demand.shared_share", base.replace("shared_share = 0.5", "shared_share = 1e308")),
+        ("demand.trips", base.replace("trips = 20", "trips = 1e308")),
+        ("demand.gravity_scale_s", base.replace("trips = 20", "trips = 20\ngravity_scale_s = 1e308")),
+        ("traffic.flow_capacity_factor", format!("{base}[traffic]\nflow_capacity_factor = 1e308\n")),
+    ] {
+        let path = dir.path().join("huge.toml");
+        std::fs::write(&path, text).unwrap();
+        let (code, stderr) = fails(&["simulate", "--scenario", path.to_str().unwrap()]);
+        assert_eq!(code, 2, "{field}: {stderr}");
+        assert_mentions(&stderr, &[field, "1e308 is outside"]);
+        assert!(stderr.len() < 300, "{field}: a short message: {stderr}");
+    }
+}
+
+/// A `--out` that cannot be written is named as given, never by the staging folder beside it.
+#[test]
+fn an_unwritable_out_is_named_not_its_staging_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("s.toml");
+    std::fs::write(
+        &scenario,
+        "version = 1\nupdate_interval_s = 30\n[demand]\ntrips = 20\nshared_share = 0.5\nstart = \"07:45\"\n\
+         end = \"07:50\"\n[fleet]\nsize = 2\ncapacity = 4\n",
+    )
+    .unwrap();
+    // /proc takes no new folder, even from root (permissions would not stop a test run as root).
+    let out = "/proc/ridematch-unwritable-out";
+    let (code, stderr) = fails(&["simulate", "--scenario", scenario.to_str().unwrap(), "--out", out]);
+    assert_eq!(code, 2, "{stderr}");
+    assert_mentions(&stderr, &[out]);
+    assert!(!stderr.contains("staging"), "{stderr}");
+}

@@ -159,3 +159,65 @@ fn bad_input_is_refused_and_nothing_is_written() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("another report's README"));
     assert_eq!(std::fs::read_dir(&other).unwrap().count(), 1);
 }
+
+/// A copy of the folder `from` (files and sub-folders) at `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_summary_out_of_range_is_refused_naming_the_file_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = sweep(dir.path());
+    let id = "tiny-fleet8-simonetto-s2";
+    let text = std::fs::read_to_string(sweep.join("runs").join(id).join("summary.json")).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let set = |field: &str, v: serde_json::Value| {
+        let mut m = value.clone();
+        m[field] = v;
+        serde_json::to_string_pretty(&m).unwrap()
+    };
+    let mut no_wait = value.clone();
+    no_wait.as_object_mut().unwrap().remove("wait_min");
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("negative-wait", set("wait_min", serde_json::json!(-1.0)), vec!["wait_min", "-1 is negative"]),
+        (
+            "huge-time",
+            set("solution_time_s_per_update", serde_json::json!(-1e308)),
+            vec!["solution_time_s_per_update", "-1e308 is negative"],
+        ),
+        ("rate", set("service_rate", serde_json::json!(1.5)), vec!["service_rate", "1.5 is outside [0, 1]"]),
+        (
+            "counts",
+            set("requests_expired", serde_json::json!(value["requests_expired"].as_u64().unwrap() + 1)),
+            vec!["requests_total", "requests_served + requests_expired + requests_unfinished"],
+        ),
+        ("truncated", text[..text.len() / 2].to_string(), vec!["EOF"]),
+        ("missing-field", serde_json::to_string_pretty(&no_wait).unwrap(), vec!["missing field `wait_min`"]),
+    ];
+    for (name, summary, needles) in cases {
+        let bad = dir.path().join(format!("bad-{name}"));
+        copy_dir(&sweep, &bad);
+        let file = bad.join("runs").join(id).join("summary.json");
+        std::fs::write(&file, &summary).unwrap();
+        let out = dir.path().join(format!("out-{name}"));
+        let o = report(&bad, Some(&out));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(&file.display().to_string()), "{name}: the file named: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{name}: '{n}' in {err}");
+        }
+        assert!(!err.contains("00000000"), "{name}: no 309-digit number: {err}");
+        assert!(!out.exists(), "{name}: nothing written");
+    }
+}

@@ -63,3 +63,23 @@ fn quick_reproduction_writes_a_complete_report_and_resumes() {
     let second = run();
     assert!(second.contains("(0 now, 10 already finished)"), "{second}");
 }
+
+#[test]
+fn a_corrupt_gap_file_is_refused_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let gap = dir.path().join("aggregates.csv");
+    std::fs::write(&gap, "family,algorithm\nsize 2x4,gmomatch\n").unwrap();
+    let out = dir.path().join("paper");
+    let started = std::time::Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_ridematch"))
+        .args(["reproduce", "paper", "--quick", "--jobs", "2", "--gap"])
+        .arg(&gap)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&gap.display().to_string()) && err.contains("no column 'instances'"), "{err}");
+    assert!(!out.exists(), "no run before the check: {:?}", started.elapsed());
+}

@@ -195,3 +195,105 @@ fn a_grown_grid_extends_its_folder_and_runs_only_the_new_runs() {
         bin().args(["sweep", "--grid"]).arg(&grid).arg("--out").arg(&out).args(["--shard", "0/2"]).output().unwrap();
     assert!(o.status.success(), "same runs, same grid: {}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// A copy of the folder `from` (files and sub-folders) at `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn merge_refuses_a_damaged_shard_naming_it_and_its_runs() {
+    let (dir, grid) = setup();
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            let s = dir.path().join(format!("s{i}"));
+            sweep(&grid, &s, &["--shard", &format!("{i}/3")]);
+            s
+        })
+        .collect();
+    let ids = |s: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(s.join("runs"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let victim = ids(&shards[1])[0].clone();
+    // Each damage on a copy of shard 1; the other shards as they are.
+    let damages: Vec<(&str, Box<dyn Fn(&Path)>, &str)> = vec![
+        (
+            "deleted",
+            Box::new(|s: &Path| std::fs::remove_dir_all(s.join("runs").join(&victim)).unwrap()),
+            "1 of its 2 runs missing",
+        ),
+        (
+            "unfinished",
+            Box::new(|s: &Path| std::fs::remove_file(s.join("runs").join(&victim).join("summary.json")).unwrap()),
+            "unfinished",
+        ),
+        (
+            "other-build",
+            Box::new(|s: &Path| {
+                let f = s.join("runs").join(&victim).join("summary.json");
+                let text = std::fs::read_to_string(&f).unwrap();
+                let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+                v["ridematch_version"] = serde_json::json!("0.0.1-old");
+                std::fs::write(&f, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+            }),
+            "made by another build",
+        ),
+        (
+            "other-grid",
+            Box::new(|s: &Path| {
+                let from = s.join("runs").join(&victim);
+                copy_dir(&from, &s.join("runs").join("elsewhere-gmomatch-s9"));
+            }),
+            "not runs of grid 'tiny-grid'",
+        ),
+    ];
+    for (name, damage, needle) in damages {
+        let bad = dir.path().join(format!("s1-{name}"));
+        copy_dir(&shards[1], &bad);
+        damage(&bad);
+        let out = dir.path().join(format!("merged-{name}"));
+        let o = bin().arg("merge").arg(&shards[0]).arg(&bad).arg(&shards[2]).arg("--out").arg(&out).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(&bad.display().to_string()) && err.contains("1/3"), "{name}: the shard named: {err}");
+        let run = if name == "other-grid" { "elsewhere-gmomatch-s9" } else { victim.as_str() };
+        assert!(err.contains(run) && err.contains(needle), "{name}: {err}");
+        assert!(!out.exists(), "{name}: nothing written");
+    }
+    // Undamaged, the same shards merge.
+    let out = dir.path().join("merged");
+    let o = bin().arg("merge").args(&shards).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn a_grid_naming_a_missing_network_is_refused_before_any_run() {
+    let (dir, _) = setup();
+    std::fs::write(
+        dir.path().join("lost.toml"),
+        SCENARIO.replace("name = \"tiny\"", "name = \"lost\"\nnetwork = \"tntp:no-such-folder\""),
+    )
+    .unwrap();
+    let grid = dir.path().join("two.toml");
+    std::fs::write(&grid, GRID.replace("[\"tiny.toml\"]", "[\"tiny.toml\", \"lost.toml\"]")).unwrap();
+    let out = dir.path().join("two-out");
+    let o = bin().args(["sweep", "--grid"]).arg(&grid).arg("--out").arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("no-such-folder") && err.contains("lost-gmomatch-s1"), "{err}");
+    assert!(!out.exists(), "nothing written, no run: {:?}", std::fs::read_dir(&out).map(|d| d.count()));
+}

@@ -62,7 +62,10 @@ impl BatchConfig {
             p.push(Error::invalid("--capacity", format!("{} must be between 1 and 1000", self.capacity)));
         }
         if !(0.0..=1.0).contains(&self.enroute) {
-            p.push(Error::invalid("--enroute", format!("{} must be a fraction in [0, 1]", self.enroute)));
+            p.push(Error::invalid(
+                "--enroute",
+                format!("{} must be a fraction in [0, 1]", crate::short_number(self.enroute)),
+            ));
         }
         if !(0..=86_400).contains(&self.flexibility_s) {
             p.push(Error::invalid("--flexibility-min", format!("{} s must be between 0 and 24 h", self.flexibility_s)));

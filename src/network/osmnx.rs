@@ -26,12 +26,14 @@
 //! # Errors
 //! An [`Error::Io`] if the file cannot be read; an [`Error::Document`] naming the file and the field
 //! (`links[17].length: -3 is not a length`) for malformed JSON, a missing or ill-typed field, a
-//! non-finite or negative value, a coordinate out of range, a duplicate node id, a link to an unknown
+//! non-finite or negative value, a link length or time above [`MAX_LINK_MEASURE`] (metres, seconds), a
+//! coordinate out of range, a duplicate node id, a link to an unknown
 //! node, a `graph.crs` other than `epsg:4326`, or a file without links.
 
 use super::graph::{Link, LinkClass, Node, RoadNetwork};
+use super::tntp::MAX_LINK_MEASURE;
 use crate::ids::NodeId;
-use crate::Error;
+use crate::{short_number, Error};
 use petgraph::graph::{DiGraph, NodeIndex};
 use rustc_hash::FxHashMap;
 use serde_json::Value;
@@ -147,10 +149,13 @@ fn parse(text: &str, path: &Path, name: String) -> Result<OsmnxImport, Error> {
         let lon = number(n.get("x"), format!("nodes[{i}].x"), "a longitude")?;
         let lat = number(n.get("y"), format!("nodes[{i}].y"), "a latitude")?;
         if !(-180.0..=180.0).contains(&lon) {
-            return Err(err(format!("nodes[{i}].x"), format!("{lon} is not a longitude (-180 to 180)")));
+            return Err(err(
+                format!("nodes[{i}].x"),
+                format!("{} is not a longitude (-180 to 180)", short_number(lon)),
+            ));
         }
         if !(-90.0..=90.0).contains(&lat) {
-            return Err(err(format!("nodes[{i}].y"), format!("{lat} is not a latitude (-90 to 90)")));
+            return Err(err(format!("nodes[{i}].y"), format!("{} is not a latitude (-90 to 90)", short_number(lat))));
         }
         if let Some(first) = index.insert(id, i as u32) {
             return Err(err(format!("nodes[{i}].id"), format!("{id} is also nodes[{first}].id")));
@@ -172,17 +177,29 @@ fn parse(text: &str, path: &Path, name: String) -> Result<OsmnxImport, Error> {
         let (s, t) = (end("source")?, end("target")?);
         let length = number(l.get("length"), format!("links[{j}].length"), "a length")?;
         if length < 0.0 {
-            return Err(err(format!("links[{j}].length"), format!("{length} is not a length")));
+            return Err(err(format!("links[{j}].length"), format!("{} is not a length", short_number(length))));
+        }
+        // The oracle keeps path lengths and times as `u32`: a longer link is a file in another unit.
+        if length.round() > MAX_LINK_MEASURE as f64 {
+            let msg = format!("{} m is too long (at most {MAX_LINK_MEASURE} m)", short_number(length));
+            return Err(err(format!("links[{j}].length"), msg));
         }
         let time = number(l.get("travel_time"), format!("links[{j}].travel_time"), "a travel time")?;
         if time < 0.0 {
-            return Err(err(format!("links[{j}].travel_time"), format!("{time} is not a travel time")));
+            return Err(err(format!("links[{j}].travel_time"), format!("{} is not a travel time", short_number(time))));
+        }
+        if time.round() > MAX_LINK_MEASURE as f64 {
+            let msg = format!("{} s is too long (at most {MAX_LINK_MEASURE} s)", short_number(time));
+            return Err(err(format!("links[{j}].travel_time"), msg));
         }
         let kmph = match l.get("speed_kmph") {
             Some(v) => {
                 let s = number(Some(v), format!("links[{j}].speed_kmph"), "a speed")?;
                 if s <= 0.0 {
-                    return Err(err(format!("links[{j}].speed_kmph"), format!("{s} is not a positive speed")));
+                    return Err(err(
+                        format!("links[{j}].speed_kmph"),
+                        format!("{} is not a positive speed", short_number(s)),
+                    ));
                 }
                 s
             }

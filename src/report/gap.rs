@@ -61,17 +61,6 @@ fn opt<T: std::fmt::Display>(x: Option<T>) -> String {
     x.map_or_else(String::new, |v| v.to_string())
 }
 
-/// Rows written by the `csv` crate (quoting as needed) into memory.
-fn to_csv(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> Result<Vec<u8>, Error> {
-    let fail = |e: csv::Error| Error::invalid("gap study CSV", e.to_string());
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(header).map_err(fail)?;
-    for row in rows {
-        w.write_record(&row).map_err(fail)?;
-    }
-    w.into_inner().map_err(|e| Error::invalid("gap study CSV", e.to_string()))
-}
-
 /// The reference's limit cut, as `limit@stage`, or empty.
 fn cut_cell(cut: Option<&crate::matching::exact::Cut>) -> String {
     cut.map_or_else(String::new, |c| {
@@ -135,7 +124,7 @@ fn instances_csv(study: &GapStudy) -> Result<Vec<u8>, Error> {
             ]
         })
     });
-    to_csv(&header, rows)
+    crate::io::csv_records("instances.csv", &header, &rows.collect::<Vec<_>>())
 }
 
 fn aggregates_csv(study: &GapStudy) -> Result<Vec<u8>, Error> {
@@ -183,7 +172,7 @@ fn aggregates_csv(study: &GapStudy) -> Result<Vec<u8>, Error> {
             cell(a.time_s.median),
         ]
     });
-    to_csv(&header, rows)
+    crate::io::csv_records("aggregates.csv", &header, &rows.collect::<Vec<_>>())
 }
 
 fn markdown(study: &GapStudy, figs: &[PathBuf], figure_note: Option<&str>) -> String {

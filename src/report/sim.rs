@@ -2,7 +2,7 @@
 //! `--events` the log `events.jsonl` from which all of them are computed (`ridematch analyze` computes
 //! them again from it). Batches dumped with `--dump-batches` go to their own folder.
 
-use crate::io::write_dir;
+use crate::io::{csv_bytes, write_dir};
 use crate::model::{Instance, Solution};
 use crate::sim::{tables, Event, Observer, Tables};
 use crate::Error;
@@ -11,15 +11,6 @@ use std::path::{Path, PathBuf};
 
 /// The log's file name in a run's folder.
 pub const EVENTS_FILE: &str = "events.jsonl";
-
-/// Rows as CSV bytes with a header.
-pub(crate) fn csv_bytes<T: Serialize>(name: &str, rows: &[T]) -> Result<Vec<u8>, Error> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).map_err(|e| Error::internal(name.to_string(), e.to_string()))?;
-    }
-    w.into_inner().map_err(|e| Error::internal(name.to_string(), e.to_string()))
-}
 
 /// Writes `bytes` to `dir/name`.
 pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), Error> {

@@ -3,14 +3,17 @@
 //! folder is staged and moved into place when complete, so a killed sweep leaves only finished runs;
 //! started again on the same folder it skips them and redoes the rest. [`merge`] combines shards.
 
-use crate::io::{write_atomic, write_dir};
-use crate::report::sim::{csv_bytes, pretty, write, write_run_into};
+use crate::io::{csv_bytes, write_atomic, write_dir};
+use crate::network::LoadedNetwork;
+use crate::report::sim::{pretty, write, write_run_into};
 use crate::sim::events::EndReason;
+use crate::sim::indicators::check_summary;
 use crate::sim::{scenario_matcher, simulate, Quiet, Summary};
 use crate::study::sweep::{RunRecord, RunSpec, Shard};
 use crate::Error;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The folder of finished runs.
@@ -110,14 +113,16 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 /// The finished run in `dir`, if its `run.json` and `summary.json` are there.
 ///
 /// # Errors
-/// A file that exists but cannot be read or parsed.
+/// A file that exists but cannot be read or parsed, or a summary whose values are out of range or
+/// inconsistent ([`check_summary`]), naming the file and the field.
 fn read_record(dir: &Path) -> Result<Option<RunRecord>, Error> {
-    let (run, summary) = (dir.join("run.json"), dir.join("summary.json"));
-    if !run.is_file() || !summary.is_file() {
+    let (run, summary_path) = (dir.join("run.json"), dir.join("summary.json"));
+    if !run.is_file() || !summary_path.is_file() {
         return Ok(None);
     }
     let spec: RunSpec = crate::io::read_json(&run)?;
-    let summary: Summary = crate::io::read_json(&summary)?;
+    let summary: Summary = crate::io::read_json(&summary_path)?;
+    check_summary(&summary).map_err(|e| e.in_file(&summary_path))?;
     Ok(Some(RunRecord { spec, summary }))
 }
 
@@ -144,11 +149,48 @@ pub fn load_records(dir: &Path) -> Result<Vec<RunRecord>, Error> {
     Ok(out)
 }
 
-/// Runs `spec` and writes its folder `runs/ID` under `out` as one set.
-fn run_one(spec: &RunSpec, out: &Path) -> Result<RunRecord, Error> {
-    let network = spec.scenario.load_network()?;
+/// What makes a run's loaded network: its `network`, `demand.requests_csv` and the snap margin's bits.
+type NetworkKey = (String, Option<String>, u64);
+
+fn network_key(spec: &RunSpec) -> NetworkKey {
+    let s = &spec.scenario;
+    (s.network.clone(), s.demand.requests_csv.clone(), s.demand.snap_margin_m.to_bits())
+}
+
+/// Loads the network (and request CSV) of every run in `runs` once, before any run starts: a missing
+/// or malformed network file is refused up front, naming the runs that need it, and the runs then share
+/// the loaded networks.
+///
+/// # Errors
+/// Every network that cannot be loaded, each named with the first run that needs it (and how many more).
+pub fn load_networks(runs: &[&RunSpec]) -> Result<BTreeMap<NetworkKey, LoadedNetwork>, Error> {
+    let mut users: BTreeMap<NetworkKey, Vec<&str>> = BTreeMap::new();
+    for spec in runs {
+        users.entry(network_key(spec)).or_default().push(&spec.id);
+    }
+    let mut loaded = BTreeMap::new();
+    let mut problems = Vec::new();
+    for (key, ids) in users {
+        let first = runs.iter().find(|r| r.id == ids[0]).map(|r| &r.scenario);
+        let Some(scenario) = first else { continue };
+        match scenario.load_network() {
+            Ok(net) => {
+                loaded.insert(key, net);
+            }
+            Err(e) => {
+                let more = if ids.len() > 1 { format!(" and {} more runs", ids.len() - 1) } else { String::new() };
+                problems.push(e.within(format!("run {}{more}", ids[0])));
+            }
+        }
+    }
+    Error::from_problems(problems)?;
+    Ok(loaded)
+}
+
+/// Runs `spec` on `network` and writes its folder `runs/ID` under `out` as one set.
+fn run_one(spec: &RunSpec, network: &LoadedNetwork, out: &Path) -> Result<RunRecord, Error> {
     let matcher = scenario_matcher(&spec.scenario)?;
-    let events = simulate(&spec.scenario, &network, matcher.as_ref(), &mut Quiet)?;
+    let events = simulate(&spec.scenario, network, matcher.as_ref(), &mut Quiet)?;
     let dir = out.join(RUNS_DIR).join(&spec.id);
     let (tables, _) = write_dir(&dir, |staging| {
         write(staging, "run.json", &pretty(spec)?)?;
@@ -200,8 +242,6 @@ pub fn run_sweep(
         shards.sort();
         shards.dedup();
     }
-    std::fs::create_dir_all(out.join(RUNS_DIR)).map_err(io_err(out))?;
-    remove_stale_staging(&out.join(RUNS_DIR))?;
     let mine = shard.select(runs);
     let mut todo = Vec::new();
     let mut skipped = 0;
@@ -221,6 +261,10 @@ pub fn run_sweep(
             None => todo.push(spec),
         }
     }
+    // Every input is checked before the first write.
+    let networks = load_networks(&todo)?;
+    std::fs::create_dir_all(out.join(RUNS_DIR)).map_err(io_err(out))?;
+    remove_stale_staging(&out.join(RUNS_DIR))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
@@ -228,7 +272,10 @@ pub fn run_sweep(
     let results: Vec<(String, Result<RunRecord, Error>)> = pool.install(|| {
         todo.par_iter()
             .map(|spec| {
-                let r = run_one(spec, out);
+                let r = match networks.get(&network_key(spec)) {
+                    Some(network) => run_one(spec, network, out),
+                    None => Err(Error::internal("sweep", format!("no network loaded for run {}", spec.id))),
+                };
                 done(spec);
                 (spec.id.clone(), r)
             })
@@ -298,23 +345,30 @@ fn write_index(
 }
 
 /// Combines the sweep folders `dirs` (shards of one grid) into `out`: every finished run copied, then
-/// `results.csv` and `sweep.json`. Written as one set.
+/// `results.csv` and `sweep.json`. Everything is checked before anything is written, and `out` is
+/// written as one set.
 ///
 /// # Errors
-/// A folder without `sweep.json`; folders of different grids, versions or backends; one run finished
-/// in two folders with different specs.
+/// No folder given; a folder without `sweep.json`; folders of different grids, versions or backends; a
+/// damaged shard ([`check_shard`]: one error per shard, naming it and its runs); one run finished in two
+/// folders with different specs; a run file that cannot be read or is out of range.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRecord>, Error> {
     let mut first: Option<Manifest> = None;
-    let mut records: std::collections::BTreeMap<String, (PathBuf, RunRecord)> = Default::default();
+    let mut damaged = Vec::new();
+    let mut records: BTreeMap<String, (PathBuf, RunRecord)> = BTreeMap::new();
     for dir in dirs {
         let path = dir.join("sweep.json");
         let m: Manifest = crate::io::read_json(&path)?;
         match &first {
             None => {
                 check_compatible(&path, &m, &m.grid, &m.grid_runs)?;
-                first = Some(m);
+                first = Some(m.clone());
             }
             Some(f) => check_compatible(&path, &m, &f.grid, &f.grid_runs)?,
+        }
+        if let Err(e) = check_shard(dir, &m) {
+            damaged.push(e);
+            continue;
         }
         for rec in load_records(dir)? {
             let run_dir = dir.join(RUNS_DIR).join(&rec.spec.id);
@@ -331,6 +385,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRecord>, Error> {
         }
     }
     let Some(m) = first else { return Err(Error::invalid("merge", "no folder given")) };
+    Error::from_problems(damaged)?;
     let list: Vec<RunRecord> = records.values().map(|(_, r)| r.clone()).collect();
     write_dir(out, |staging| {
         for (id, (src, _)) in &records {
@@ -344,4 +399,107 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<RunRecord>, Error> {
         write_index(staging, &m.grid, m.grid_runs.clone(), vec!["merged".into()], &list)
     })?;
     Ok(list)
+}
+
+/// Most run ids a message lists; the rest are counted.
+const MAX_LISTED_RUNS: usize = 10;
+
+/// `a, b, c` (at most [`MAX_LISTED_RUNS`], then `and N more`).
+fn id_list(ids: &[&str]) -> String {
+    let mut text = ids.iter().take(MAX_LISTED_RUNS).copied().collect::<Vec<_>>().join(", ");
+    if ids.len() > MAX_LISTED_RUNS {
+        text.push_str(&format!(" and {} more", ids.len() - MAX_LISTED_RUNS));
+    }
+    text
+}
+
+/// Checks that the sweep folder `dir` (manifest `m`) holds every run its shards ran, each finished, of
+/// its grid and of this build: the runs of each shard `I/N` in `m.shards` (every N-th of `m.grid_runs`
+/// from the I-th) and every run `m.finished` lists must have a folder `runs/ID/` with `run.json` and
+/// `summary.json`, recording run `ID` made by this toolkit version and ILP backend; a run folder of a
+/// run not in the grid is refused too.
+///
+/// # Errors
+/// One [`Error::Invalid`] naming the folder and its shards, with each kind of damage and its runs
+/// (`runs missing: …; unfinished (no run.json or summary.json): …; of another build: …`); a shard name
+/// that is not `I/N` or `merged`; a run file that cannot be read.
+pub fn check_shard(dir: &Path, m: &Manifest) -> Result<(), Error> {
+    let shard_err = |msg: String| Error::invalid(format!("{} (shards {})", dir.display(), m.shards.join(", ")), msg);
+    let mut expected: std::collections::BTreeSet<&str> = m.finished.iter().map(String::as_str).collect();
+    for name in &m.shards {
+        if name == "merged" {
+            continue;
+        }
+        let shard = Shard::parse(name).map_err(|_| {
+            Error::invalid("shards", format!("'{}' is not I/N or merged", crate::error::clip(name)))
+                .in_file(dir.join("sweep.json"))
+        })?;
+        let ids: Vec<&str> = m.grid_runs.iter().map(String::as_str).collect();
+        expected.extend(ids.iter().enumerate().filter(|(i, _)| i % shard.count == shard.index).map(|(_, id)| *id));
+    }
+    let runs = dir.join(RUNS_DIR);
+    let (mut missing, mut unfinished, mut foreign, mut other_build) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for &id in &expected {
+        let run = runs.join(id);
+        if !run.is_dir() {
+            missing.push(id);
+        } else if !run.join("run.json").is_file() || !run.join("summary.json").is_file() {
+            unfinished.push(id);
+        }
+    }
+    let present: Vec<String> = if runs.is_dir() {
+        std::fs::read_dir(&runs)
+            .map_err(io_err(&runs))?
+            .filter_map(Result::ok)
+            .filter(|e| e.path().is_dir())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| !n.starts_with('.'))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let in_grid: std::collections::BTreeSet<&str> = m.grid_runs.iter().map(String::as_str).collect();
+    let mut present: Vec<&str> = present.iter().map(String::as_str).collect();
+    present.sort_unstable();
+    for &name in &present {
+        if !in_grid.contains(name) {
+            foreign.push(name);
+            continue;
+        }
+        let Some(rec) = read_record(&runs.join(name))? else { continue };
+        if rec.spec.id != name || !in_grid.contains(rec.spec.id.as_str()) {
+            foreign.push(name);
+        } else if rec.summary.ridematch_version != env!("CARGO_PKG_VERSION")
+            || rec.summary.backend != ridematch_solvers::lp::ilp_backend()
+        {
+            other_build.push(name);
+        }
+    }
+    let mut parts = Vec::new();
+    if !missing.is_empty() {
+        parts.push(format!("{} of its {} runs missing: {}", missing.len(), expected.len(), id_list(&missing)));
+    }
+    if !unfinished.is_empty() {
+        parts.push(format!("unfinished (no run.json or summary.json): {}", id_list(&unfinished)));
+    }
+    if !foreign.is_empty() {
+        parts.push(format!("not runs of grid '{}': {}", crate::error::clip(&m.grid), id_list(&foreign)));
+    }
+    if !other_build.is_empty() {
+        parts.push(format!(
+            "made by another build than ridematch {} ({}): {}",
+            env!("CARGO_PKG_VERSION"),
+            ridematch_solvers::lp::ilp_backend(),
+            id_list(&other_build)
+        ));
+    }
+    if parts.is_empty() {
+        return Ok(());
+    }
+    let hint = if missing.is_empty() && unfinished.is_empty() {
+        ""
+    } else {
+        " (sweeping the shard again into this folder runs what is missing)"
+    };
+    Err(shard_err(format!("a damaged shard: {}{hint}", parts.join("; "))))
 }

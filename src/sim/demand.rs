@@ -8,7 +8,7 @@
 
 use crate::ids::NodeId;
 use crate::units::Seconds;
-use crate::Error;
+use crate::{short_number, Error};
 use rand::seq::index::sample;
 use rand::Rng;
 use rand_distr::{Distribution, Poisson};
@@ -69,7 +69,7 @@ impl DemandSpec {
         if let Some(k) = self.slices.iter().position(|&w| bad_weight(w)) {
             return Err(Error::invalid(
                 format!("demand.slices[{k}]"),
-                format!("weight {} is not a finite non-negative number", self.slices[k]),
+                format!("weight {} is not a finite non-negative number", short_number(self.slices[k])),
             ));
         }
         if !self.slices.iter().any(|&w| w > 0.0) {
@@ -79,10 +79,16 @@ impl DemandSpec {
             return Err(Error::invalid("demand.slice_s", format!("{} must be positive", self.slice_s)));
         }
         if !(self.trips.is_finite() && self.trips >= 0.0) {
-            return Err(Error::invalid("demand.trips", format!("{} is not a non-negative number", self.trips)));
+            return Err(Error::invalid(
+                "demand.trips",
+                format!("{} is not a non-negative number", short_number(self.trips)),
+            ));
         }
         if !(0.0..=1.0).contains(&self.shared_share) {
-            return Err(Error::invalid("demand.shared_share", format!("{} is not between 0 and 1", self.shared_share)));
+            return Err(Error::invalid(
+                "demand.shared_share",
+                format!("{} is not between 0 and 1", short_number(self.shared_share)),
+            ));
         }
         Ok(())
     }

@@ -393,3 +393,107 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
     };
     Ok(Tables { summary, requests: rows, vehicles, updates: update_rows })
 }
+
+/// Checks a summary read back from a file (a sweep's run folder, for `report fleet`, `merge` and a
+/// resumed sweep): its format and version, every indicator in its range, and the counts consistent.
+/// Every problem is listed, each under its field's name (`wait_min`, `lateness.max_late_min`, ...).
+///
+/// The ranges: `service_rate` a share in [0, 1] (or `null`) equal to `requests_served / requests_total`;
+/// `detour_min` finite; every other time, distance, speed and per-vehicle figure finite and ≥ 0;
+/// `requests_served + requests_expired + requests_unfinished = requests_total`, with no unfinished
+/// request in a run that ended `finished`; at most `private_trips` arrived; at most `updates` cut or
+/// failed; with `requests_csv`, no more rows in the window than kept, nor kept than read.
+///
+/// # Errors
+/// [`Error::Invalid`] naming the field and its value, or [`Error::Many`] with every problem.
+pub fn check_summary(s: &Summary) -> Result<(), Error> {
+    let short = crate::short_number;
+    let mut problems = Vec::new();
+    let mut bad = |field: &str, msg: String| problems.push(Error::invalid(field, msg));
+    if s.format != SUMMARY_FORMAT {
+        bad("format", format!("expected '{SUMMARY_FORMAT}', found '{}'", crate::error::clip(&s.format)));
+    }
+    if s.version != SUMMARY_VERSION {
+        bad("version", format!("this build reads version {SUMMARY_VERSION}, found {}", s.version));
+    }
+    if s.simulated_s < 0 {
+        bad("simulated_s", format!("{} is negative", s.simulated_s));
+    }
+    // `service_rate` through JSON: the check holds whether the field is a number or an optional one.
+    let rate = serde_json::to_value(s.service_rate).ok().and_then(|v| v.as_f64());
+    let total = s.requests_total;
+    match rate {
+        Some(r) if !(0.0..=1.0).contains(&r) => bad("service_rate", format!("{} is outside [0, 1]", short(r))),
+        Some(r) if total > 0 && (r - s.requests_served as f64 / total as f64).abs() > 1e-9 => bad(
+            "service_rate",
+            format!("{} is not requests_served / requests_total = {} / {total}", short(r), s.requests_served),
+        ),
+        Some(r) if total == 0 && r != 0.0 => bad("service_rate", format!("{} with no request", short(r))),
+        _ => {}
+    }
+    if !s.detour_min.is_finite() {
+        bad("detour_min", format!("{} is not a finite number", short(s.detour_min)));
+    }
+    let l = &s.lateness;
+    let w = &s.wall_time;
+    let non_negative = [
+        ("vkt_km_per_vehicle", Some(s.vkt_km_per_vehicle)),
+        ("wait_min", Some(s.wait_min)),
+        ("traffic_travel_time_min", s.traffic_travel_time_min),
+        ("traffic_speed_kmh", s.traffic_speed_kmh),
+        ("assignments_per_vehicle", Some(s.assignments_per_vehicle)),
+        ("cost_time_s_per_update", Some(s.cost_time_s_per_update)),
+        ("solution_time_s_per_update", Some(s.solution_time_s_per_update)),
+        ("lateness.mean_late_min", Some(l.mean_late_min)),
+        ("lateness.max_late_min", Some(l.max_late_min)),
+        ("wall_time.traffic_s", Some(w.traffic_s)),
+        ("wall_time.oracle_s", Some(w.oracle_s)),
+        ("wall_time.matching_s", Some(w.matching_s)),
+        ("wall_time.total_s", Some(w.total_s)),
+    ];
+    for (field, v) in non_negative {
+        match v {
+            Some(v) if !v.is_finite() => bad(field, format!("{} is not a finite number", short(v))),
+            Some(v) if v < 0.0 => bad(field, format!("{} is negative", short(v))),
+            _ => {}
+        }
+    }
+    if l.mean_late_min > l.max_late_min {
+        let msg = format!("{} is above lateness.max_late_min = {}", short(l.mean_late_min), short(l.max_late_min));
+        bad("lateness.mean_late_min", msg);
+    }
+    let (served, expired, unfinished) = (s.requests_served, s.requests_expired, s.requests_unfinished);
+    if served.checked_add(expired).and_then(|n| n.checked_add(unfinished)) != Some(total) {
+        bad(
+            "requests_total",
+            format!(
+                "{total} is not requests_served + requests_expired + requests_unfinished = {served} + {expired} + \
+                 {unfinished}"
+            ),
+        );
+    }
+    if s.end == EndReason::Finished && unfinished > 0 {
+        bad("requests_unfinished", format!("{unfinished} in a run that ended 'finished'"));
+    }
+    if s.private_arrived > s.private_trips {
+        bad("private_arrived", format!("{} is above private_trips = {}", s.private_arrived, s.private_trips));
+    }
+    if s.updates_cut.checked_add(s.updates_solver_failure).map_or(true, |n| n > s.updates) {
+        bad(
+            "updates_cut",
+            format!("{} cut and {} failed updates of {} updates", s.updates_cut, s.updates_solver_failure, s.updates),
+        );
+    }
+    if let Some(c) = &s.requests_csv {
+        if c.in_window > c.kept || c.kept > c.rows {
+            bad(
+                "requests_csv",
+                format!(
+                    "{} rows, {} kept, {} in the loading window: more kept than read, or in the window than kept",
+                    c.rows, c.kept, c.in_window
+                ),
+            );
+        }
+    }
+    Error::from_problems(problems)
+}

@@ -9,7 +9,7 @@ use crate::network::TravelTimes;
 use crate::sim::demand::Trip;
 use crate::sim::traffic::{BprParams, QueueParams, TrafficMode};
 use crate::units::Seconds;
-use crate::Error;
+use crate::{short_number, Error};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -404,13 +404,13 @@ impl Scenario {
             return bad("update_interval_s", format!("{} is outside 1..=3600", self.update_interval_s));
         }
         if !(self.flexibility_min.is_finite() && (0.0..=240.0).contains(&self.flexibility_min)) {
-            return bad("flexibility_min", format!("{} is outside 0..=240", self.flexibility_min));
+            return bad("flexibility_min", format!("{} is outside 0..=240", short_number(self.flexibility_min)));
         }
         if !(0..=3600).contains(&self.dwell_s) {
             return bad("dwell_s", format!("{} is outside 0..=3600", self.dwell_s));
         }
         if !(self.end_cap_h.is_finite() && self.end_cap_h > 0.0 && self.end_cap_h <= 48.0) {
-            return bad("end_cap_h", format!("{} is outside (0, 48]", self.end_cap_h));
+            return bad("end_cap_h", format!("{} is outside (0, 48]", short_number(self.end_cap_h)));
         }
         let d = &self.demand;
         if let Some(csv) = &d.requests_csv {
@@ -438,18 +438,21 @@ impl Scenario {
                 }
             }
             if !(d.snap_margin_m.is_finite() && d.snap_margin_m > 0.0 && d.snap_margin_m <= 100_000.0) {
-                return bad("demand.snap_margin_m", format!("{} is outside (0, 100000]", d.snap_margin_m));
+                return bad(
+                    "demand.snap_margin_m",
+                    format!("{} is outside (0, 100000]", short_number(d.snap_margin_m)),
+                );
             }
         } else if d.trip_list.is_empty() {
             let trips = d.trips.ok_or_else(|| Error::invalid("demand.trips", "missing (or list [[demand.trip]])"))?;
             if !(trips.is_finite() && (0.0..=MAX_TRIPS).contains(&trips)) {
-                return bad("demand.trips", format!("{trips} is outside 0..={MAX_TRIPS}"));
+                return bad("demand.trips", format!("{} is outside 0..={MAX_TRIPS}", short_number(trips)));
             }
             let share = d
                 .shared_share
                 .ok_or_else(|| Error::invalid("demand.shared_share", "missing (or list [[demand.trip]])"))?;
             if !(share.is_finite() && (0.0..=1.0).contains(&share)) {
-                return bad("demand.shared_share", format!("{share} is outside [0, 1]"));
+                return bad("demand.shared_share", format!("{} is outside [0, 1]", short_number(share)));
             }
         } else {
             for (field, given) in [
@@ -463,14 +466,14 @@ impl Scenario {
             }
         }
         if !(d.gravity_scale_s.is_finite() && d.gravity_scale_s > 0.0 && d.gravity_scale_s <= 1e6) {
-            return bad("demand.gravity_scale_s", format!("{} is outside (0, 1e6]", d.gravity_scale_s));
+            return bad("demand.gravity_scale_s", format!("{} is outside (0, 1e6]", short_number(d.gravity_scale_s)));
         }
         let (start, end) = self.loading_window()?;
         if end <= start {
             return bad("demand.end", format!("'{}' is not after demand.start '{}'", d.end, d.start));
         }
         if !(d.slice_min.is_finite() && d.slice_min >= 1.0 / 60.0 && d.slice_min <= 1440.0) {
-            return bad("demand.slice_min", format!("{} is outside [1 s, 1440 min]", d.slice_min));
+            return bad("demand.slice_min", format!("{} is outside [1 s, 1440 min]", short_number(d.slice_min)));
         }
         // A partial last slice would draw request times past demand.end (its times span a whole slice).
         if d.trip_list.is_empty() && d.requests_csv.is_none() && (end - start) % self.slice_s() != 0 {
@@ -490,7 +493,10 @@ impl Scenario {
             );
         }
         if let Some(w) = d.slice_weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
-            return bad("demand.slice_weights", format!("weight {w} is not a finite non-negative number"));
+            return bad(
+                "demand.slice_weights",
+                format!("weight {} is not a finite non-negative number", short_number(*w)),
+            );
         }
         if !(1..=self.fleet.capacity.max(1)).contains(&d.pax) || d.pax > 100 {
             return bad("demand.pax", format!("{} is outside 1..=fleet.capacity ({})", d.pax, self.fleet.capacity));
@@ -530,7 +536,7 @@ impl Scenario {
             ("traffic.storage_capacity_factor", t.storage_capacity_factor),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
-                return bad(field, format!("{v} is outside (0, 1000]"));
+                return bad(field, format!("{} is outside (0, 1000]", short_number(v)));
             }
         }
         if !(0..=3600).contains(&t.estimate_window_s) {
@@ -544,7 +550,7 @@ impl Scenario {
             ("traffic.bpr.window_s", t.bpr.window_s, 86_400.0),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= hi) {
-                return bad(field, format!("{v} is outside (0, {hi}]"));
+                return bad(field, format!("{} is outside (0, {hi}]", short_number(v)));
             }
         }
         if let Some(b) = self.matcher.budget_s {
@@ -552,7 +558,10 @@ impl Scenario {
                 return bad("matcher.budget_s", "a wall-clock budget needs matcher.wall_clock_limits = true".into());
             }
             if !(b.is_finite() && b > 0.0 && b <= crate::matching::MAX_SECONDS) {
-                return bad("matcher.budget_s", format!("{b} is outside (0, {}]", crate::matching::MAX_SECONDS));
+                return bad(
+                    "matcher.budget_s",
+                    format!("{} is outside (0, {}]", short_number(b), crate::matching::MAX_SECONDS),
+                );
             }
         }
         self.settings()?;

@@ -210,6 +210,9 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
+/// A change made to a copy of a shard's folder.
+type Damage<'a> = Box<dyn Fn(&Path) + 'a>;
+
 #[test]
 fn merge_refuses_a_damaged_shard_naming_it_and_its_runs() {
     let (dir, grid) = setup();
@@ -230,7 +233,7 @@ fn merge_refuses_a_damaged_shard_naming_it_and_its_runs() {
     };
     let victim = ids(&shards[1])[0].clone();
     // Each damage on a copy of shard 1; the other shards as they are.
-    let damages: Vec<(&str, Box<dyn Fn(&Path)>, &str)> = vec![
+    let damages: Vec<(&str, Damage, &str)> = vec![
         (
             "deleted",
             Box::new(|s: &Path| std::fs::remove_dir_all(s.join("runs").join(&victim)).unwrap()),

@@ -478,7 +478,7 @@ pub fn check_summary(s: &Summary) -> Result<(), Error> {
     if s.private_arrived > s.private_trips {
         bad("private_arrived", format!("{} is above private_trips = {}", s.private_arrived, s.private_trips));
     }
-    if s.updates_cut.checked_add(s.updates_solver_failure).map_or(true, |n| n > s.updates) {
+    if s.updates_cut.checked_add(s.updates_solver_failure).is_none_or(|n| n > s.updates) {
         bad(
             "updates_cut",
             format!("{} cut and {} failed updates of {} updates", s.updates_cut, s.updates_solver_failure, s.updates),

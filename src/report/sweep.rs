@@ -163,23 +163,21 @@ fn network_key(spec: &RunSpec) -> NetworkKey {
 ///
 /// # Errors
 /// Every network that cannot be loaded, each named with the first run that needs it (and how many more).
-pub fn load_networks(runs: &[&RunSpec]) -> Result<BTreeMap<NetworkKey, LoadedNetwork>, Error> {
-    let mut users: BTreeMap<NetworkKey, Vec<&str>> = BTreeMap::new();
+fn load_networks(runs: &[&RunSpec]) -> Result<BTreeMap<NetworkKey, LoadedNetwork>, Error> {
+    let mut users: BTreeMap<NetworkKey, (&crate::sim::Scenario, Vec<&str>)> = BTreeMap::new();
     for spec in runs {
-        users.entry(network_key(spec)).or_default().push(&spec.id);
+        users.entry(network_key(spec)).or_insert_with(|| (&spec.scenario, Vec::new())).1.push(&spec.id);
     }
     let mut loaded = BTreeMap::new();
     let mut problems = Vec::new();
-    for (key, ids) in users {
-        let first = runs.iter().find(|r| r.id == ids[0]).map(|r| &r.scenario);
-        let Some(scenario) = first else { continue };
+    for (key, (scenario, ids)) in users {
         match scenario.load_network() {
             Ok(net) => {
                 loaded.insert(key, net);
             }
             Err(e) => {
                 let more = if ids.len() > 1 { format!(" and {} more runs", ids.len() - 1) } else { String::new() };
-                problems.push(e.within(format!("run {}{more}", ids[0])));
+                problems.push(e.within(format!("run {}{more}", ids.first().copied().unwrap_or_default())));
             }
         }
     }

@@ -432,7 +432,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             if let Some(path) = &links_csv {
                 write_atomic(path, &links_csv_bytes(net)?)?;
             }
-            let tt = loaded.oracle()?;
+            let progress = LateProgress::new("sources");
+            let tt = loaded.oracle_with(ridematch::network::OracleKind::Auto, Some(&|d, n| progress.at(d, n)))?;
+            let unreachable = tt.unreachable_pairs_with(Some(&|d, n| progress.at(d, n)));
+            progress.finish();
             let zones = net.nodes().filter(|(_, n)| !n.through).count();
             let bounds = net.bounds();
             let json = serde_json::json!({
@@ -440,7 +443,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 "nodes": net.node_count(),
                 "links": net.link_count(),
                 "zones": zones,
-                "unreachable_pairs": tt.unreachable_pairs(),
+                "oracle": format!("{:?}", tt.kind()).to_lowercase(),
+                "unreachable_pairs": unreachable,
                 "od_cells": loaded.od.as_ref().map(|m| m.cells.len()),
                 "od_total_trips": loaded.od.as_ref().map(|m| m.total()),
                 "extent": bounds.map(|(a, b, c, d)| [c - a, d - b]),
@@ -852,6 +856,41 @@ fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
         bar.set_style(style);
     }
     bar
+}
+
+/// A progress bar on stderr that appears only once its work has run for [`LATE_PROGRESS_AFTER`]
+/// (quick steps stay silent); fed from worker threads with `(done, total)`.
+struct LateProgress {
+    started: Instant,
+    unit: &'static str,
+    bar: std::sync::OnceLock<indicatif::ProgressBar>,
+}
+
+/// How long a step runs before [`LateProgress`] shows it.
+const LATE_PROGRESS_AFTER: std::time::Duration = std::time::Duration::from_secs(2);
+
+impl LateProgress {
+    fn new(unit: &'static str) -> Self {
+        LateProgress { started: Instant::now(), unit, bar: std::sync::OnceLock::new() }
+    }
+
+    fn at(&self, done: usize, total: usize) {
+        if self.bar.get().is_none() && self.started.elapsed() < LATE_PROGRESS_AFTER {
+            return;
+        }
+        let bar = self.bar.get_or_init(|| {
+            let template = format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {} (eta {{eta}})", self.unit);
+            progress_bar(total as u64, &template)
+        });
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = self.bar.get() {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// `--jobs` is 1 to 256 parallel runs.

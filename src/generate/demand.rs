@@ -1,7 +1,7 @@
 //! Where requests come from: uniform, an OD matrix, a gravity model, or first/last-mile hotspots.
 
 use crate::model::NodeId;
-use crate::network::{OdMatrix, RoadNetwork, TravelTimes};
+use crate::network::{OdMatrix, OracleKind, RoadNetwork, TravelTimes};
 use crate::Error;
 use rand::Rng;
 
@@ -75,8 +75,22 @@ impl OdSampler {
     /// [`MIN_TRIP_S`] are kept.
     ///
     /// # Errors
-    /// When no pair qualifies.
+    /// When no pair qualifies; a uniform or gravity model on a network whose oracle is on demand
+    /// (beyond [`crate::network::TABLE_BUDGET_BYTES`]): they weigh every pair of nodes, `n²` travel
+    /// times and tens of bytes a pair, which such a network cannot afford.
     pub fn new(net: &RoadNetwork, tt: &TravelTimes, model: &DemandModel) -> Result<Self, Error> {
+        if matches!(model, DemandModel::Uniform | DemandModel::Gravity(_)) && tt.kind() == OracleKind::OnDemand {
+            return Err(Error::invalid(
+                "demand",
+                format!(
+                    "the uniform and gravity models weigh every pair of nodes: network '{}' has {} nodes, more \
+                     than the {} the all-pairs budget allows (list the trips, or use OD or CSV demand)",
+                    net.name(),
+                    net.node_count(),
+                    crate::network::MAX_TABLE_NODES
+                ),
+            ));
+        }
         let ok = |o: NodeId, d: NodeId| o != d && tt.tt(o, d).is_some_and(|t| t >= MIN_TRIP_S);
         let mut weighted: Vec<((NodeId, NodeId), f64)> = Vec::new();
         match model {

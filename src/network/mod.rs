@@ -14,14 +14,18 @@ pub mod tntp;
 
 pub use generators::{downtown, grid, DOWNTOWN_HEIGHT_M, DOWNTOWN_WIDTH_M, GRID_SPACING_M, GRID_SPEED_MPS};
 pub use graph::{Link, LinkClass, Node, RoadNetwork};
-pub use oracle::{TravelTimes, MAX_ALL_PAIRS_NODES, UNREACHABLE};
+pub use oracle::{
+    OracleKind, TravelTimes, MAX_ALL_PAIRS_NODES, MAX_TABLE_NODES, MIN_CACHED_ROWS, ROW_CACHE_BUDGET_BYTES,
+    TABLE_BUDGET_BYTES, UNREACHABLE,
+};
 
 use crate::ids::NodeId;
 use crate::Error;
 use std::path::PathBuf;
 
-/// Largest `grid:RxC` accepted (rows × cols), to keep the all-pairs tables in memory.
-pub const MAX_GRID_NODES: usize = MAX_ALL_PAIRS_NODES;
+/// Largest `grid:RxC` accepted (rows × cols). Grids beyond [`TABLE_BUDGET_BYTES`] (9,459 nodes) get the
+/// on-demand oracle ([`OracleKind`]).
+pub const MAX_GRID_NODES: usize = 20_000;
 
 /// Origin–destination demand between nodes: `(origin, destination, trips)` with `trips > 0`, in the
 /// source's unit (TNTP: trips in the modelled period).
@@ -190,7 +194,21 @@ impl LoadedNetwork {
     /// # Errors
     /// As [`TravelTimes::free_flow`].
     pub fn oracle(&self) -> Result<TravelTimes, Error> {
-        TravelTimes::free_flow(&self.network).map_err(|e| self.name_path_overflow(e))
+        self.oracle_with(OracleKind::Auto, None)
+    }
+
+    /// [`LoadedNetwork::oracle`] in the representation `kind` picks, with `progress` as for
+    /// [`TravelTimes::build_with`].
+    ///
+    /// # Errors
+    /// As [`TravelTimes::build_with`].
+    pub fn oracle_with(
+        &self,
+        kind: OracleKind,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<TravelTimes, Error> {
+        TravelTimes::build_with(&self.network, &self.network.free_flow_times(), kind, progress)
+            .map_err(|e| self.name_path_overflow(e))
     }
 
     /// `e` unchanged, unless it is an [`Error::PathOverflow`] and the network came from a TNTP net file:

@@ -641,7 +641,8 @@ impl Sim<'_> {
         };
         let times = self.traffic.estimates(window * MS);
         if self.traffic.mode() != TrafficMode::Off {
-            self.oracle = Arc::new(TravelTimes::build(self.net, &times)?);
+            // The same representation as the free-flow oracle (on demand, a rebuild is `O(m)`).
+            self.oracle = Arc::new(TravelTimes::build_with(self.net, &times, self.oracle.kind(), None)?);
         }
         Ok(times)
     }

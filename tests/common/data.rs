@@ -18,3 +18,15 @@ pub fn nyc_dir(test: &str) -> Option<PathBuf> {
     eprintln!("skipping {test}: no data folder at {}", dir.display());
     None
 }
+
+/// The TNTP network folder `name` of `../shared/data/tntp` beside the crate; `None` (with a note naming
+/// `test`) when it is missing outside CI. In CI a missing folder fails the test.
+pub fn tntp_dir(name: &str, test: &str) -> Option<PathBuf> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/tntp")).join(name);
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    assert!(std::env::var_os("CI").is_none(), "CI is set but the TNTP data folder {} is missing", dir.display());
+    eprintln!("skipping {test}: no data folder at {}", dir.display());
+    None
+}

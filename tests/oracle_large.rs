@@ -135,3 +135,86 @@ fn forced_tables_beyond_their_limit_are_refused() {
     assert!(e.to_string().contains("22500 nodes: all-pairs tables are limited to 20000 nodes"), "{e}");
     assert_eq!(TravelTimes::free_flow(&net).unwrap().kind(), OracleKind::OnDemand);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// A rebuild under new link times (`TravelTimes::rebuild`) keeps the on-demand rows that the change
+    /// cannot affect and answers exactly as tables built from scratch under the new times.
+    #[test]
+    fn an_on_demand_rebuild_equals_fresh_tables(
+        seed in any::<u64>(), rows in 1usize..7, cols in 2usize..8, zone in any::<bool>(), max_t in 1i64..30,
+        changes in 0usize..12,
+    ) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let base = grid(rows, cols);
+        let net = if zone { with_zone(base) } else { base };
+        let before: Vec<Seconds> = (0..net.link_count()).map(|_| rng.gen_range(0..=max_t)).collect();
+        let old = TravelTimes::build_with(&net, &before, OracleKind::OnDemand, None).unwrap();
+        let n = net.node_count() as u32;
+        for a in 0..n {
+            old.tt(NodeId(a), NodeId(0));
+        }
+        let mut after = before.clone();
+        for _ in 0..changes {
+            let i = rng.gen_range(0..after.len());
+            after[i] = (after[i] + rng.gen_range(-5i64..=20)).max(0);
+        }
+        let new = old.rebuild(&net, &after).unwrap();
+        prop_assert_eq!(new.kind(), OracleKind::OnDemand);
+        let table = TravelTimes::build_with(&net, &after, OracleKind::Table, None).unwrap();
+        for a in (0..n).map(NodeId) {
+            for b in (0..n).map(NodeId) {
+                prop_assert_eq!(table.tt(a, b), new.tt(a, b), "tt({}, {})", a, b);
+                prop_assert_eq!(table.dist(a, b), new.dist(a, b), "dist({}, {})", a, b);
+                prop_assert_eq!(table.path(a, b), new.path(a, b), "path({}, {})", a, b);
+            }
+        }
+        if changes == 0 {
+            prop_assert_eq!(new.rows_computed(), 0, "unchanged times: every row kept");
+        }
+    }
+}
+
+#[test]
+fn a_rebuild_keeps_the_rows_a_local_slowdown_cannot_reach() {
+    let net = grid(10, 10);
+    let free = net.free_flow_times();
+    let old = TravelTimes::build_with(&net, &free, OracleKind::OnDemand, None).unwrap();
+    for a in 0..100 {
+        old.tt(NodeId(a), NodeId(99));
+    }
+    // Slow down the link 0 → 1 only: sources whose trees do not use it keep their rows.
+    let mut slow = free.clone();
+    let link = net.links().find(|&(_, f, t, _)| (f, t) == (NodeId(0), NodeId(1))).unwrap().0;
+    slow[link] *= 3;
+    let new = old.rebuild(&net, &slow).unwrap();
+    let table = TravelTimes::build_with(&net, &slow, OracleKind::Table, None).unwrap();
+    for a in (0..100).map(NodeId) {
+        for b in (0..100).map(NodeId) {
+            assert_eq!(table.path(a, b), new.path(a, b), "path({a}, {b})");
+        }
+    }
+    let recomputed = new.rows_computed();
+    assert!(recomputed > 0 && recomputed < 100, "{recomputed} of 100 rows recomputed");
+}
+
+/// Drawn uniform or gravity demand weighs every pair of nodes: beyond the table budget it is refused
+/// at once, naming the field, instead of running out of time and memory (issue 20: `simulate` on
+/// `grid:141x141` timed out).
+#[test]
+fn drawn_pairwise_demand_beyond_the_budget_is_refused() {
+    use ridematch::sim::{scenario_matcher, simulate, Quiet, Scenario};
+    for od in ["gravity", "uniform"] {
+        let text = format!(
+            "version = 1\nname = \"big\"\nnetwork = \"grid:141x141\"\n[demand]\nod = \"{od}\"\ntrips = 100\n\
+             shared_share = 0.5\n[fleet]\nsize = 2\ncapacity = 4\n"
+        );
+        let s = Scenario::parse(std::path::Path::new("big.toml"), &text).unwrap();
+        s.validate().unwrap();
+        let network = s.load_network().unwrap();
+        let e = simulate(&s, &network, scenario_matcher(&s).unwrap().as_ref(), &mut Quiet).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("demand.od") && msg.contains("19881 nodes, more than the 9459"), "{od}: {msg}");
+    }
+}

@@ -71,3 +71,18 @@ fn a_matcher_that_cannot_run_is_a_counted_status_and_the_run_finishes() {
     assert_eq!(s.requests_served, 0);
     assert_eq!(s.requests_expired, s.requests_total);
 }
+
+/// Issue 20, defect 5: the documented maximum of `demand.trips` is one that runs (a million); the
+/// former 5e6 did not finish.
+#[test]
+fn the_trip_limit_is_a_million() {
+    let text = SMALL.replace("ALGO", "gmomatch").replace("OPTIONS", "");
+    for (trips, ok) in [(1e6, true), (1_000_001.0, false), (5e6, false)] {
+        let mut s = Scenario::parse(Path::new("limits.toml"), &text).unwrap();
+        s.demand.trips = Some(trips);
+        match s.validate() {
+            Ok(()) => assert!(ok, "{trips} trips accepted"),
+            Err(e) => assert!(!ok && e.to_string().contains("demand.trips"), "{trips}: {e}"),
+        }
+    }
+}

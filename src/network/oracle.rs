@@ -9,7 +9,7 @@ use std::cell::RefCell;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Mutex, PoisonError, RwLock};
+use std::sync::{Arc, Mutex, PoisonError, RwLock};
 
 /// The value [`TravelTimes::tt_or_inf`] returns for an unreachable pair: about 36 million years, over
 /// a thousand times any time an instance may hold ([`crate::units::MAX_ABS_TIME`]), so any time-window
@@ -162,6 +162,26 @@ impl TravelTimes {
         Ok(TravelTimes { n, store: Store::Table { time, dist, last }, link_from, triangle })
     }
 
+    /// The oracle under new link times, in the same representation as `self` ([`TravelTimes::kind`]):
+    /// the answers of [`TravelTimes::build_with`] with that kind. On demand, the rows `self` holds
+    /// that the change cannot affect are kept (shared, not copied): a row stays exact when no link of
+    /// its shortest-path tree changed and every changed link it could relax is still strictly worse
+    /// than the node's time and length (so no time, length, tie or settling order moves). This is
+    /// what makes the simulator's rebuild at every update cheap on a large network where traffic
+    /// touches few links. `O(m + rows held · changed links)`.
+    ///
+    /// # Errors
+    /// As [`TravelTimes::build_with`].
+    pub fn rebuild(&self, net: &RoadNetwork, link_times: &[Seconds]) -> Result<Self, Error> {
+        let new = Self::build_with(net, link_times, self.kind(), None)?;
+        if let (Store::OnDemand(old), Store::OnDemand(fresh)) = (&self.store, &new.store) {
+            if old.slots.len() == fresh.slots.len() && self.link_from.len() == new.link_from.len() {
+                fresh.carry_over(old, &self.link_from);
+            }
+        }
+        Ok(new)
+    }
+
     /// The representation in use: [`OracleKind::Table`] or [`OracleKind::OnDemand`].
     pub fn kind(&self) -> OracleKind {
         match self.store {
@@ -308,7 +328,7 @@ fn triangle_through(n: usize, time: &[u32], zones: &[usize]) -> bool {
 /// for rows read since the last sweep) evicts rows until the count is back at `capacity`.
 struct RowCache {
     csr: Csr,
-    slots: Vec<RwLock<Option<Box<[u32]>>>>,
+    slots: Vec<RwLock<Option<Arc<[u32]>>>>,
     used: Vec<AtomicBool>,
     held: AtomicUsize,
     capacity: usize,
@@ -350,7 +370,7 @@ impl RowCache {
         out
     }
 
-    fn insert(&self, a: usize, row: Box<[u32]>) {
+    fn insert(&self, a: usize, row: Arc<[u32]>) {
         {
             let mut slot = self.slots[a].write().unwrap_or_else(PoisonError::into_inner);
             if slot.is_some() {
@@ -380,6 +400,47 @@ impl RowCache {
                 self.held.fetch_sub(1, Ordering::AcqRel);
             }
         }
+    }
+}
+
+impl RowCache {
+    /// Takes over the rows of `old` (the same network under other link times) that stay exact here
+    /// (see [`TravelTimes::rebuild`]). `link_from[i]`: the start node of link `i`.
+    fn carry_over(&self, old: &RowCache, link_from: &[u32]) {
+        let n = self.slots.len();
+        let times = |csr: &Csr| {
+            let mut t = vec![(0u32, 0u32, 0u32); csr.id.len()];
+            for e in 0..csr.id.len() {
+                t[csr.id[e] as usize] = (csr.time[e], csr.len[e], csr.head[e]);
+            }
+            t
+        };
+        let (before, after) = (times(&old.csr), times(&self.csr));
+        // Changed links: (link, from, to, new time, length).
+        let changed: Vec<(u32, usize, usize, (u64, u64))> = (0..before.len())
+            .filter(|&i| before[i].0 != after[i].0)
+            .map(|i| {
+                let (t, l, to) = after[i];
+                (i as u32, link_from[i] as usize, to as usize, (u64::from(t), u64::from(l)))
+            })
+            .collect();
+        let key = |row: &[u32], v: usize| (u64::from(row[v]), u64::from(row[n + v]));
+        let mut carried = 0;
+        for a in 0..n {
+            let Some(row) = old.slots[a].read().unwrap_or_else(PoisonError::into_inner).clone() else { continue };
+            let exact = changed.iter().all(|&(link, u, v, w)| {
+                if row[u] == NONE || (u != a && !self.csr.through[u]) {
+                    return true; // never relaxed from this source
+                }
+                let ((tu, lu), (te, le)) = (key(&row, u), w);
+                row[v] != NONE && row[2 * n + v] != link && (tu + te, lu + le) > key(&row, v)
+            });
+            if exact && carried < self.capacity {
+                *self.slots[a].write().unwrap_or_else(PoisonError::into_inner) = Some(row);
+                carried += 1;
+            }
+        }
+        self.held.store(carried, Ordering::Release);
     }
 }
 
@@ -511,7 +572,7 @@ impl Csr {
 
     /// Source `source`'s row for the on-demand cache: times, lengths and last links, `n` each.
     /// Overflow was ruled out at build ([`Csr::check_overflow`]).
-    fn row(&self, source: usize) -> Box<[u32]> {
+    fn row(&self, source: usize) -> Arc<[u32]> {
         let n = self.node_count();
         let mut row = vec![NONE; 3 * n].into_boxed_slice();
         let (time, rest) = row.split_at_mut(n);
@@ -521,7 +582,7 @@ impl Csr {
             // Not strict: the build's overflow check passed, so no sum overflows here.
             let _ = self.dijkstra(source, Row { time, dist, last }, heap, key, false);
         });
-        row
+        row.into()
     }
 
     /// The error [`Csr::all_pairs`] would return for a path time or length beyond `u32::MAX`, without

@@ -641,8 +641,9 @@ impl Sim<'_> {
         };
         let times = self.traffic.estimates(window * MS);
         if self.traffic.mode() != TrafficMode::Off {
-            // The same representation as the free-flow oracle (on demand, a rebuild is `O(m)`).
-            self.oracle = Arc::new(TravelTimes::build_with(self.net, &times, self.oracle.kind(), None)?);
+            // The same representation as the free-flow oracle; on demand, the rows the new times
+            // cannot change are kept.
+            self.oracle = Arc::new(self.oracle.rebuild(self.net, &times)?);
         }
         Ok(times)
     }

@@ -20,8 +20,10 @@ pub const SCENARIO_VERSION: u32 = 1;
 /// Largest fleet a scenario may ask for.
 pub const MAX_FLEET: usize = 100_000;
 
-/// Largest expected trip count a scenario may ask for.
-pub const MAX_TRIPS: f64 = 5_000_000.0;
+/// Largest expected trip count a scenario may ask for: a million, which `downtown` runs in 4 minutes
+/// and 760 MB (gridlocked, to the time cap; docs/scenarios.md); 5 million did not finish in reasonable
+/// time.
+pub const MAX_TRIPS: f64 = 1_000_000.0;
 
 /// A simulation scenario.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

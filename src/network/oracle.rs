@@ -466,7 +466,7 @@ impl std::fmt::Debug for RowCache {
 type Scratch = (BinaryHeap<Reverse<(u64, u32)>>, Vec<u64>);
 
 thread_local! {
-    static SCRATCH: RefCell<Scratch> = RefCell::new((BinaryHeap::new(), Vec::new()));
+    static SCRATCH: RefCell<Scratch> = const { RefCell::new((BinaryHeap::new(), Vec::new())) };
 }
 
 /// One source's rows of the three tables.
@@ -556,7 +556,7 @@ impl Csr {
                             let row = Row { time: trow, dist: drow, last: lrow };
                             self.dijkstra(chunk * rows_per + k, row, &mut heap, &mut key, true)?;
                             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                            if let Some(p) = progress.filter(|_| d % 64 == 0 || d == n) {
+                            if let Some(p) = progress.filter(|_| d.is_multiple_of(64) || d == n) {
                                 p(d, n);
                             }
                         }
@@ -650,7 +650,7 @@ impl Csr {
                             }
                             missing += n - reached;
                             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                            if let Some(p) = progress.filter(|_| d % 64 == 0 || d == n) {
+                            if let Some(p) = progress.filter(|_| d.is_multiple_of(64) || d == n) {
                                 p(d, n);
                             }
                         }

@@ -768,7 +768,9 @@ impl Sim<'_> {
             ));
         }
         if !self.traffic.is_free_flow() {
-            self.oracle = Arc::new(TravelTimes::build(self.net, &times)?);
+            // The same representation as the free-flow oracle; on demand, the rows the new times
+            // cannot change are kept.
+            self.oracle = Arc::new(self.oracle.rebuild(self.net, &times)?);
         }
         Ok(times)
     }

@@ -105,5 +105,5 @@ fn berlin_drives_at_a_plausible_speed() {
     // Calibrated to 21.5-23.5 km/h over seeds 1-3 (the file's comment); one seed, a wider band.
     let speed = s.traffic_speed_kmh.unwrap();
     assert!((15.0..=30.0).contains(&speed), "{speed} km/h");
-    assert!(s.service_rate > 0.5, "{}", s.service_rate);
+    assert!(s.service_rate.unwrap() > 0.5, "{:?}", s.service_rate);
 }

@@ -190,7 +190,7 @@ fn fake(base: &RunRecord, scenario: &str, algorithm: &str, seed: u64, sr: f64, v
     r.spec.algorithm = algorithm.into();
     r.spec.seed = seed;
     r.spec.id = run_id(scenario, algorithm, "", seed);
-    r.summary.service_rate = sr;
+    r.summary.service_rate = Some(sr);
     r.summary.vkt_km_per_vehicle = vkt;
     r
 }

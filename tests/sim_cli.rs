@@ -168,17 +168,18 @@ fn analyze_gives_back_every_file_of_the_run_and_names_a_corrupt_line() {
         (c, String::from_utf8_lossy(&r.stderr).into_owned())
     };
     let (c, err) = corrupt("cut", &|l| l[4] = l[4][..l[4].len() / 2].to_string());
-    let at = format!("{}:5", c.join("events.jsonl").display());
+    let at = format!("{}: line 5", c.join("events.jsonl").display());
     assert!(err.contains(&at), "{err}");
     let (_, err) = corrupt("unknown", &|l| l[2] = r#"{"event":"teleport","vehicle":0}"#.into());
-    assert!(err.contains("events.jsonl:3") && err.contains("teleport"), "{err}");
-    // A log that parses but breaks an invariant: a pickup given twice.
+    assert!(err.contains("events.jsonl: line 3") && err.contains("teleport"), "{err}");
+    // A log that parses but breaks a replay rule: a pickup given twice (tests/sim_replay.rs tries
+    // every single-line mutation).
+    let p = lines.iter().position(|x| x.starts_with(r#"{"event":"pickup""#)).unwrap();
     let (_, err) = corrupt("twice", &|l| {
-        let p = l.iter().position(|x| x.starts_with(r#"{"event":"pickup""#)).unwrap();
         let dup = l[p].clone();
         l.insert(p + 1, dup);
     });
-    assert!(err.contains("picked up twice"), "{err}");
+    assert!(err.contains(&format!("events.jsonl: line {} (pickup)", p + 2)) && err.contains("Onboard"), "{err}");
 }
 
 /// Every batch of a congested run, as dumped, passes `ridematch check` (SIMULATION §6): the dump

@@ -53,7 +53,7 @@ fn the_csv_requests_in_the_window_are_the_demand() {
         let reveals: Vec<(i64, u32)> = events
             .iter()
             .filter_map(|e| match e {
-                &Event::Reveal { t, pax, .. } => Some((t, pax)),
+                &Event::Reveal { t_ms, pax, .. } => Some((t_ms / 1000, pax)),
                 _ => None,
             })
             .collect();
@@ -166,5 +166,5 @@ fn nyc_peak_ten_minutes_keep_the_invariants() {
     assert_eq!((counts.rows, counts.kept), (19_979, 18_021));
     assert!(counts.in_window > 300, "{counts:?}");
     assert_eq!(summary.requests_total, counts.in_window);
-    assert!(summary.service_rate > 0.5, "{}", summary.service_rate);
+    assert!(summary.service_rate.unwrap() > 0.5, "{:?}", summary.service_rate);
 }

@@ -59,7 +59,7 @@ fn end(events: &[Event]) -> (i64, EndReason) {
 fn expiries(events: &[Event]) -> Vec<(u32, i64)> {
     events
         .iter()
-        .filter_map(|e| if let Event::Expire { t, request } = *e { Some((request, t)) } else { None })
+        .filter_map(|e| if let Event::Expire { t_ms, request } = *e { Some((request, t_ms / 1000)) } else { None })
         .collect()
 }
 
@@ -86,7 +86,7 @@ fn two_requests_pool_in_one_vehicle_at_the_hand_computed_times() {
         [(20_000, 0), (30_000, 0)]
     );
     assert_eq!(t.summary.requests_served, 2);
-    assert!((t.summary.service_rate - 1.0).abs() < 1e-12);
+    assert!((t.summary.service_rate.unwrap() - 1.0).abs() < 1e-12);
     // 4 links of 200 m: 0.8 km.
     assert!((t.summary.vkt_km_per_vehicle - 0.8).abs() < 1e-9);
     assert_eq!(t.vehicles[0].assignments, 2);
@@ -124,7 +124,7 @@ fn a_request_no_vehicle_reaches_in_f_expires_at_the_first_update_past_q() {
     assert_eq!(end(&events), (27_990, EndReason::Finished));
     let s = tables(&events).unwrap().summary;
     assert_eq!((s.requests_total, s.requests_served, s.requests_expired), (2, 1, 1));
-    assert!((s.service_rate - 0.5).abs() < 1e-12);
+    assert!((s.service_rate.unwrap() - 0.5).abs() < 1e-12);
 }
 
 /// Trip ids follow request time, then file order; private trips (shared = false) are background
@@ -138,7 +138,9 @@ fn explicit_trips_get_ids_in_time_then_file_order() {
     let reveals: Vec<_> = events
         .iter()
         .filter_map(|e| match *e {
-            Event::Reveal { t, request, origin, destination, .. } => Some((request, t, origin, destination)),
+            Event::Reveal { t_ms, request, origin, destination, .. } => {
+                Some((request, t_ms / 1000, origin, destination))
+            }
             _ => None,
         })
         .collect();
@@ -201,7 +203,7 @@ fn queue_exit_times_follow_flow_capacity_and_spillback() {
     let widens: Vec<_> = events
         .iter()
         .filter_map(|e| match *e {
-            Event::Widen { t, request, kind, late_s } => Some((t, request, kind, late_s)),
+            Event::Widen { t_ms, request, kind, late_s } => Some((t_ms / 1000, request, kind, late_s)),
             _ => None,
         })
         .collect();
@@ -281,7 +283,13 @@ fn an_idle_vehicle_rebalances_to_an_ignored_origin() {
     let events = run_ok(&toml("grid:3x3", top, &[("07:45:10", 8, 5, true)], &[0], 2, ""));
     let moves: Vec<_> = events
         .iter()
-        .filter_map(|e| if let Event::Rebalance { t, vehicle, node } = *e { Some((t, vehicle, node)) } else { None })
+        .filter_map(|e| {
+            if let Event::Rebalance { t_ms, vehicle, node } = *e {
+                Some((t_ms / 1000, vehicle, node))
+            } else {
+                None
+            }
+        })
         .collect();
     assert_eq!(moves, [(27_930, 0, 8)]);
     assert_eq!(expiries(&events), [(0, 27_990)]);

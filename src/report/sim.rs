@@ -4,7 +4,7 @@
 
 use crate::io::write_dir;
 use crate::model::{Instance, Solution};
-use crate::sim::{tables, Event, Observer, Tables};
+use crate::sim::{replay, tables, Event, Observer, Tables};
 use crate::Error;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -65,23 +65,42 @@ pub fn write_run_into(staging: &Path, events: &[Event], with_events: bool) -> Re
     Ok(t)
 }
 
-/// Reads a saved log, naming the file and line of the first bad event.
+/// Reads a saved log as `(line, event)` pairs (1-based lines; blank lines skipped), naming the file
+/// and line of the first line that is not an event (`PATH: line N: ...`).
 ///
 /// # Errors
-/// The file cannot be read, or a line is not an event.
-pub fn read_events(path: &Path) -> Result<Vec<Event>, Error> {
+/// The file cannot be read, or a line is not an event (malformed JSON, an unknown event or field, a
+/// value of the wrong type).
+pub fn read_log(path: &Path) -> Result<Vec<(usize, Event)>, Error> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
     text.lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(i, l)| {
-            serde_json::from_str(l).map_err(|e| Error::Parse {
-                path: path.into(),
-                line: i + 1,
-                msg: crate::error::clip_middle(&e.to_string()),
+            serde_json::from_str(l).map(|e| (i + 1, e)).map_err(|e| {
+                Error::invalid(format!("line {}", i + 1), crate::error::clip_middle(&e.to_string())).in_file(path)
             })
         })
         .collect()
+}
+
+/// Reads a saved log and replays it ([`crate::sim::replay::replay`]) on the network of its start
+/// event's scenario: the events of a log that is consistent with itself, ready for
+/// [`crate::sim::tables`].
+///
+/// # Errors
+/// As [`read_log`]; the scenario's network cannot be loaded; the first event that breaks a replay
+/// rule, as `PATH: line N (event): rule`.
+pub fn read_events(path: &Path) -> Result<Vec<Event>, Error> {
+    let log = read_log(path)?;
+    let scenario = replay::start_scenario(&log).map_err(|e| e.in_file(path))?;
+    let start_line = log[0].0;
+    let network = scenario
+        .load_network()
+        .map_err(|e| Error::invalid(format!("line {start_line} (start)"), format!("scenario: {e}")).in_file(path))?;
+    let free_flow = network.oracle().map_err(|e| e.in_file(path))?;
+    replay::replay(&log, &network.network, &free_flow).map_err(|e| e.in_file(path))?;
+    Ok(log.into_iter().map(|(_, e)| e).collect())
 }
 
 /// Keeps every batch and its solution for `--dump-batches`, and writes them as one folder at the end:

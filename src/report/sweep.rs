@@ -53,7 +53,7 @@ struct ResultRow<'a> {
     label: &'a str,
     seed: u64,
     end: EndReason,
-    service_rate: f64,
+    service_rate: Option<f64>,
     vkt_km_per_vehicle: f64,
     detour_min: f64,
     wait_min: f64,

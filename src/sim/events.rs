@@ -2,8 +2,9 @@
 //! indicator is computed from it ([`crate::sim::indicators`]), so a saved log (`events.jsonl`, one event
 //! per line) gives back the same summary.
 //!
-//! Times are simulated milliseconds (`*_ms`) where movement sets them, whole seconds (`t`) where an
-//! update does.
+//! Every event time is `t_ms`, simulated milliseconds after midnight (an update's events carry the
+//! update's time `t_k`, a whole second, in milliseconds too). A saved log is checked by
+//! [`crate::sim::replay`] before anything is computed from it.
 
 use crate::model::StopKind;
 use crate::sim::scenario::Scenario;
@@ -43,6 +44,119 @@ pub struct CsvDemand {
     pub kept: usize,
     /// Kept rows in the loading window: the run's shared requests.
     pub in_window: usize,
+}
+
+/// What a run logged, counted by the simulator into its `end` event; the replay counts the log again
+/// and refuses a log whose counts differ (a line lost, doubled or edited).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EndCounts {
+    /// `reveal` events: shared requests revealed.
+    pub revealed: usize,
+    /// `assign` events (reassignments included).
+    pub assigned: usize,
+    /// `expire` events.
+    pub expired: usize,
+    /// `pickup` events.
+    pub picked_up: usize,
+    /// `dropoff` events: requests served.
+    pub served: usize,
+    /// `depart` events: private trips that departed.
+    pub departed: usize,
+    /// `arrive` events: private trips that arrived.
+    pub arrived: usize,
+    /// `link` events (partial traversals included).
+    pub links: usize,
+    /// `widen` events.
+    pub widenings: usize,
+    /// `rebalance` events.
+    pub rebalances: usize,
+    /// `matcher_failure` events (= updates with status `solver_failure`).
+    pub matcher_failures: usize,
+    /// Updates with status `cut`.
+    pub updates_cut: usize,
+}
+
+impl EndCounts {
+    /// The counts of `events`.
+    pub fn of(events: &[Event]) -> Self {
+        let mut c = EndCounts::default();
+        for e in events {
+            match e {
+                Event::Reveal { .. } => c.revealed += 1,
+                Event::Assign { .. } => c.assigned += 1,
+                Event::Expire { .. } => c.expired += 1,
+                Event::Pickup { .. } => c.picked_up += 1,
+                Event::Dropoff { .. } => c.served += 1,
+                Event::Depart { .. } => c.departed += 1,
+                Event::Arrive { .. } => c.arrived += 1,
+                Event::Link { .. } => c.links += 1,
+                Event::Widen { .. } => c.widenings += 1,
+                Event::Rebalance { .. } => c.rebalances += 1,
+                Event::MatcherFailure { .. } => c.matcher_failures += 1,
+                Event::Update { status: UpdateStatus::Cut, .. } => c.updates_cut += 1,
+                Event::Start { .. } | Event::Place { .. } | Event::Update { .. } | Event::End { .. } => {}
+            }
+        }
+        c
+    }
+}
+
+/// Sums of the values in a log that the indicators use and no other event confirms, summed in log
+/// order (floats: the replay sums the same values in the same order and compares the bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EndTotals {
+    /// Σ of the updates' `cost_s`.
+    pub cost_s: f64,
+    /// Σ of the updates' `solution_s`.
+    pub solution_s: f64,
+    /// Σ of the link events' `metres`.
+    pub metres: f64,
+    /// Σ of the link events' `t_ms − entered_ms`.
+    pub moving_ms: i64,
+    /// Σ of the pickups' `direct_now_s`.
+    pub direct_now_s: i64,
+    /// Σ over arrived private trips of arrival − departure, milliseconds.
+    pub private_ms: i64,
+}
+
+impl EndTotals {
+    /// The totals of `events`.
+    pub fn of(events: &[Event]) -> Self {
+        let mut t = EndTotals::default();
+        let mut departed = std::collections::BTreeMap::new();
+        for e in events {
+            match *e {
+                Event::Update { cost_s, solution_s, .. } => {
+                    t.cost_s += cost_s;
+                    t.solution_s += solution_s;
+                }
+                Event::Link { t_ms, entered_ms, metres, .. } => {
+                    t.metres += metres;
+                    t.moving_ms = t.moving_ms.saturating_add(t_ms.saturating_sub(entered_ms));
+                }
+                Event::Pickup { direct_now_s, .. } => t.direct_now_s = t.direct_now_s.saturating_add(direct_now_s),
+                Event::Depart { t_ms, trip } => {
+                    departed.insert(trip, t_ms);
+                }
+                Event::Arrive { t_ms, trip } => {
+                    let d = departed.get(&trip).copied().unwrap_or(t_ms);
+                    t.private_ms = t.private_ms.saturating_add(t_ms.saturating_sub(d));
+                }
+                _ => {}
+            }
+        }
+        t
+    }
+
+    /// Whether `self` and `other` are the same sums, bit for bit.
+    pub fn same(&self, other: &Self) -> bool {
+        let bits = |t: &Self| {
+            (t.cost_s.to_bits(), t.solution_s.to_bits(), t.metres.to_bits(), t.moving_ms, t.direct_now_s, t.private_ms)
+        };
+        bits(self) == bits(other)
+    }
 }
 
 /// Why a run ended.
@@ -108,8 +222,8 @@ pub enum Event {
     },
     /// A shared request is revealed, its windows set and its direct time frozen.
     Reveal {
-        /// Request time `t_r = e_r`, seconds.
-        t: Seconds,
+        /// Request time `t_r = e_r`, milliseconds (a whole second).
+        t_ms: i64,
         /// The request.
         request: u32,
         /// Origin node.
@@ -127,15 +241,15 @@ pub enum Event {
     },
     /// An open request expires (first update with `t_k > q_r`).
     Expire {
-        /// The update time.
-        t: Seconds,
+        /// The update time `t_k`, milliseconds.
+        t_ms: i64,
         /// The request.
         request: u32,
     },
     /// A request is assigned to a vehicle (again, with a new vehicle, when a matcher reassigns).
     Assign {
-        /// The update time.
-        t: Seconds,
+        /// The update time `t_k`, milliseconds.
+        t_ms: i64,
         /// The request.
         request: u32,
         /// The vehicle.
@@ -143,8 +257,8 @@ pub enum Event {
     },
     /// A committed window was widened before a batch because the plan can no longer meet it.
     Widen {
-        /// The update time.
-        t: Seconds,
+        /// The update time `t_k`, milliseconds.
+        t_ms: i64,
         /// The request.
         request: u32,
         /// Which window.
@@ -154,8 +268,8 @@ pub enum Event {
     },
     /// An idle vehicle is sent to a rebalancing target.
     Rebalance {
-        /// The update time.
-        t: Seconds,
+        /// The update time `t_k`, milliseconds.
+        t_ms: i64,
         /// The vehicle.
         vehicle: u32,
         /// The target node.
@@ -220,15 +334,15 @@ pub enum Event {
     },
     /// The matcher could not run on this update's batch (the update's status is `solver_failure`).
     MatcherFailure {
-        /// The update time.
-        t: Seconds,
+        /// The update time `t_k`, milliseconds.
+        t_ms: i64,
         /// What it said.
         message: String,
     },
     /// An update: the batch and the matcher's call.
     Update {
-        /// `t_k`.
-        t: Seconds,
+        /// `t_k`, milliseconds.
+        t_ms: i64,
         /// Open requests in the batch (the pool).
         open: usize,
         /// Requests revealed since the previous update.
@@ -254,6 +368,10 @@ pub enum Event {
         gridlock_moves: u64,
         /// Updates run.
         updates: usize,
+        /// How many events of each kind the run logged, for the replay to cross-check.
+        counts: EndCounts,
+        /// Sums over the log of the values no other event confirms, for the replay to cross-check.
+        totals: EndTotals,
         /// The wall-clock split.
         wall: WallTime,
     },

@@ -55,8 +55,9 @@ pub struct Summary {
     pub simulated_s: Seconds,
     /// Updates run.
     pub updates: usize,
-    /// Served shared requests / all shared requests.
-    pub service_rate: f64,
+    /// Served shared requests / all shared requests (`null` when the run had no shared request: the
+    /// rate is undefined).
+    pub service_rate: Option<f64>,
     /// Kilometres driven by the shared fleet / fleet size.
     pub vkt_km_per_vehicle: f64,
     /// Mean over served riders of drop-off − pickup − direct time at the pickup, minutes.
@@ -142,12 +143,18 @@ pub struct VehicleRow {
     pub vehicle: u32,
     /// Kilometres driven.
     pub km: f64,
+    /// Metres driven (summed exactly: every complete traversal is a whole number of metres).
+    #[serde(skip)]
+    metres: f64,
     /// Requests assigned to it (each once).
     pub assignments: usize,
     /// Riders served (dropped off).
     pub served: usize,
     /// Σ riders on board × hours.
     pub occupancy_hours: f64,
+    /// Σ riders on board × milliseconds (an integer, so that the order of the drop-offs cannot change it).
+    #[serde(skip)]
+    occupancy_ms: i64,
 }
 
 /// One row of `updates.csv`.
@@ -210,7 +217,11 @@ fn rounded_s(ms: i64) -> Seconds {
 /// # Errors
 /// A log without a `start` or `end` event, or one that breaks the invariants (a rider picked up or
 /// dropped twice, dropped by another vehicle than the one that picked it up, an event for an unknown
-/// request or vehicle).
+/// request or vehicle). A saved log is checked in full by [`crate::sim::replay::replay`] first; this
+/// function only refuses what it cannot compute from.
+///
+/// Every float is computed so that events which may come in either order (equal times) give the
+/// same bits: sums of whole metres and of integer milliseconds, means over request or trip order.
 pub fn tables(events: &[Event]) -> Result<Tables, Error> {
     let bad = |msg: String| Error::invalid("event log", msg);
     let Some(Event::Start {
@@ -228,7 +239,7 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
     else {
         return Err(bad("the first event is not 'start'".into()));
     };
-    let Some(&Event::End { t_ms: end_ms, reason, gridlock_moves, updates, wall }) = events.last() else {
+    let Some(&Event::End { t_ms: end_ms, reason, gridlock_moves, updates, wall, .. }) = events.last() else {
         return Err(bad("the last event is not 'end'".into()));
     };
     let fleet = *fleet;
@@ -237,7 +248,7 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
         (0..fleet as u32).map(|v| VehicleRow { vehicle: v, ..VehicleRow::default() }).collect();
     let mut assigned_to: BTreeMap<u32, u32> = BTreeMap::new();
     let mut reassignments = 0;
-    let (mut private_departed, mut private_times) = (BTreeMap::new(), Vec::new());
+    let (mut private_departed, mut private_ms) = (BTreeMap::new(), BTreeMap::new());
     let (mut metres_all, mut moving_ms_all) = (0.0, 0i64);
     let mut update_rows = Vec::new();
     let (mut first_update, mut widenings) = (None, 0);
@@ -248,12 +259,12 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
             | Event::Place { .. }
             | Event::Rebalance { .. }
             | Event::MatcherFailure { .. } => {}
-            &Event::Reveal { t, request, origin, destination, pax, direct_s, latest_departure, latest_arrival } => {
+            &Event::Reveal { t_ms, request, origin, destination, pax, direct_s, latest_departure, latest_arrival } => {
                 let row = RequestRow {
                     request,
                     origin,
                     destination,
-                    request_time_s: t,
+                    request_time_s: t_ms.div_euclid(1000),
                     direct_s,
                     latest_departure_s: latest_departure,
                     latest_arrival_s: latest_arrival,
@@ -302,7 +313,7 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
                 let row =
                     vehicles.get_mut(vehicle as usize).ok_or_else(|| bad(format!("unknown vehicle {vehicle}")))?;
                 row.served += 1;
-                row.occupancy_hours += f64::from(r.pax) * (t_ms - pickup) as f64 / 3.6e6;
+                row.occupancy_ms += i64::from(r.pax) * (t_ms - pickup);
             }
             &Event::Depart { t_ms, trip } => {
                 private_departed.insert(trip, t_ms);
@@ -310,20 +321,21 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
             &Event::Arrive { t_ms, trip } => {
                 let d =
                     private_departed.remove(&trip).ok_or_else(|| bad(format!("private trip {trip} arrives unseen")))?;
-                private_times.push((t_ms - d) as f64 / 60_000.0);
+                private_ms.insert(trip, t_ms - d);
             }
             &Event::Link { t_ms, entered_ms, vehicle, metres, .. } => {
                 metres_all += metres;
                 moving_ms_all += t_ms - entered_ms;
                 if let Some(v) = vehicle {
                     let row = vehicles.get_mut(v as usize).ok_or_else(|| bad(format!("unknown vehicle {v}")))?;
-                    row.km += metres / 1000.0;
+                    row.metres += metres;
                 }
             }
-            Event::Update { t, open, new, assigned, expired, cost_s, solution_s, status } => {
-                first_update.get_or_insert(*t);
+            Event::Update { t_ms, open, new, assigned, expired, cost_s, solution_s, status } => {
+                let t = t_ms.div_euclid(1000);
+                first_update.get_or_insert(t);
                 update_rows.push(UpdateRow {
-                    t: *t,
+                    t,
                     open: *open,
                     new: *new,
                     assigned: *assigned,
@@ -335,6 +347,11 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
             }
         }
     }
+    for v in &mut vehicles {
+        v.km = v.metres / 1000.0;
+        v.occupancy_hours = v.occupancy_ms as f64 / 3.6e6;
+    }
+    let private_times: Vec<f64> = private_ms.values().map(|&ms| ms as f64 / 60_000.0).collect();
     let rows: Vec<RequestRow> = requests.values().map(|r| r.row.clone()).collect();
     let served: Vec<&RequestRow> = rows.iter().filter(|r| r.status == "served").collect();
     let expired = rows.iter().filter(|r| r.status == "expired").count();
@@ -366,7 +383,7 @@ pub fn tables(events: &[Event]) -> Result<Tables, Error> {
         end: reason,
         simulated_s: rounded_s(end_ms) - first_update.unwrap_or(rounded_s(end_ms)),
         updates,
-        service_rate: if total == 0 { 0.0 } else { served.len() as f64 / total as f64 },
+        service_rate: (total > 0).then(|| served.len() as f64 / total as f64),
         vkt_km_per_vehicle: vehicles.iter().map(|v| v.km).sum::<f64>() / fleet.max(1) as f64,
         detour_min: mean(&served.iter().filter_map(|r| r.detour_s).map(|s| s / 60.0).collect::<Vec<_>>()),
         wait_min: mean(&served.iter().filter_map(|r| r.wait_s).map(|s| s / 60.0).collect::<Vec<_>>()),

@@ -10,6 +10,7 @@ pub mod demand;
 pub mod events;
 pub mod fleet;
 pub mod indicators;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod toml_file;

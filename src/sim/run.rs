@@ -19,7 +19,7 @@ use crate::matching::{Budget, Matcher, Settings, StatusQuo};
 use crate::model::{Instance, NodeId, Solution, StopKind};
 use crate::network::{LoadedNetwork, RoadNetwork, TravelTimes};
 use crate::sim::demand::{draw_trips, DemandSpec, Trip};
-use crate::sim::events::{CsvDemand, EndReason, Event, UpdateStatus, WallTime};
+use crate::sim::events::{CsvDemand, EndCounts, EndReason, EndTotals, Event, UpdateStatus, WallTime};
 use crate::sim::fleet::{Activity, FleetVehicle};
 use crate::sim::scenario::{clock_text, OdModel, Placement, Scenario};
 use crate::sim::traffic::{AgentId, Arrival, Millis, Position, Traffic, TrafficMode, Traversal, MS};
@@ -354,7 +354,8 @@ pub fn simulate(
     sim.log_partial_traversals(end_ms);
     sim.wall.total_s = started.elapsed().as_secs_f64();
     let gridlock_moves = sim.traffic.gridlock_moves();
-    sim.events.push(Event::End { t_ms: end_ms, reason, gridlock_moves, updates: k, wall: sim.wall });
+    let (counts, totals) = (EndCounts::of(&sim.events), EndTotals::of(&sim.events));
+    sim.events.push(Event::End { t_ms: end_ms, reason, gridlock_moves, updates: k, counts, totals, wall: sim.wall });
     Ok(sim.events)
 }
 
@@ -472,7 +473,7 @@ impl Sim<'_> {
                     status: Status::Open,
                 };
                 self.events.push(Event::Reveal {
-                    t: trip.time,
+                    t_ms: trip.time * MS,
                     request: id,
                     origin: trip.origin.0,
                     destination: trip.destination.0,
@@ -613,7 +614,7 @@ impl Sim<'_> {
             if r.status == Status::Open && t_k > r.latest_departure {
                 r.status = Status::Expired;
                 expired += 1;
-                self.events.push(Event::Expire { t: t_k, request: key });
+                self.events.push(Event::Expire { t_ms: t_k * MS, request: key });
             }
         }
         let rebuilt = Instant::now();
@@ -628,7 +629,7 @@ impl Sim<'_> {
             self.match_batch(k, t_k, matcher, observer, &link_times)?
         };
         self.wall.matching_s += matching.elapsed().as_secs_f64();
-        self.events.push(Event::Update { t: t_k, open, new, assigned, expired, cost_s, solution_s, status });
+        self.events.push(Event::Update { t_ms: t_k * MS, open, new, assigned, expired, cost_s, solution_s, status });
         self.replan_paths(t_k * MS)
     }
 
@@ -705,7 +706,7 @@ impl Sim<'_> {
         )
         .map_err(|e| Error::internal(format!("simulation update at {t_k} s"), e.to_string()))?;
         for l in &live.lateness {
-            self.events.push(Event::Widen { t: t_k, request: l.request, kind: l.kind, late_s: l.late_s });
+            self.events.push(Event::Widen { t_ms: t_k * MS, request: l.request, kind: l.kind, late_s: l.late_s });
         }
         let budget = match self.scenario.matcher.budget_s {
             Some(s) if self.scenario.matcher.wall_clock_limits => Budget::wall_clock(s),
@@ -720,7 +721,8 @@ impl Sim<'_> {
             // Alonso-Mora's drop-off-only routes on a network without the triangle inequality) leaves
             // every plan as it was; the update is counted. Internal errors (infeasible plans) stop the run.
             Err(e) if matches!(e.kind(), crate::error::ErrorKind::Solver | crate::error::ErrorKind::BadInput) => {
-                self.events.push(Event::MatcherFailure { t: t_k, message: crate::error::clip_middle(&e.to_string()) });
+                self.events
+                    .push(Event::MatcherFailure { t_ms: t_k * MS, message: crate::error::clip_middle(&e.to_string()) });
                 let sol = crate::matching::solve(&StatusQuo, &live.instance)
                     .map_err(|e| e.within(format!("simulation update at {t_k} s: the status quo")))?;
                 (sol, Vec::new(), UpdateStatus::SolverFailure)
@@ -748,7 +750,7 @@ impl Sim<'_> {
                 if r.status == Status::Open || !veh.assigned.contains(&key) {
                     r.status = Status::Assigned;
                     assigned += 1;
-                    self.events.push(Event::Assign { t: t_k, request: key, vehicle: v as u32 });
+                    self.events.push(Event::Assign { t_ms: t_k * MS, request: key, vehicle: v as u32 });
                 }
             }
             veh.assigned = held;
@@ -765,7 +767,7 @@ impl Sim<'_> {
             let v = live.ids.vehicle_key(vid);
             let veh = &self.fleet[v as usize];
             if veh.plan.is_empty() && veh.is_empty() && veh.activity == Activity::Idle && veh.node != node.index() {
-                self.events.push(Event::Rebalance { t: t_k, vehicle: v, node: node.0 });
+                self.events.push(Event::Rebalance { t_ms: t_k * MS, vehicle: v, node: node.0 });
                 let path = self.path(veh.node, node.index())?;
                 let veh = &mut self.fleet[v as usize];
                 veh.activity = Activity::Driving { target: node.index() };

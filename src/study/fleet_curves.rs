@@ -302,7 +302,7 @@ mod tests {
         (scenario.name, scenario.seed, scenario.fleet.size, scenario.fleet.capacity) = (name.into(), seed, fleet, cap);
         scenario.matcher.algo = algo.into();
         let mut summary = b.1.clone();
-        summary.service_rate = service;
+        summary.service_rate = Some(service);
         summary.updates_cut = usize::from(seed == 2);
         let id = run_id(name, algo, "", seed);
         let spec =

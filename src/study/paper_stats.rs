@@ -97,7 +97,7 @@ impl Indicator {
     /// The indicator's value in a run (`None`: the run has none, e.g. traffic indicators with traffic off).
     pub fn of(self, s: &Summary) -> Option<f64> {
         match self {
-            Indicator::ServiceRatePct => Some(100.0 * s.service_rate),
+            Indicator::ServiceRatePct => s.service_rate.map(|r| 100.0 * r),
             Indicator::VktKmPerVehicle => Some(s.vkt_km_per_vehicle),
             Indicator::DetourMin => Some(s.detour_min),
             Indicator::WaitMin => Some(s.wait_min),

@@ -5,9 +5,10 @@
 
 use ridematch::check::check_solution;
 use ridematch::model::{Instance, InstanceFile, Solution};
-use ridematch::network::{LoadedNetwork, NetSpec, RoadNetwork};
+use ridematch::network::{LoadedNetwork, NetSpec, RoadNetwork, TravelTimes};
 use ridematch::routing::Holding;
 use ridematch::sim::events::EndReason;
+use ridematch::sim::replay::replay;
 use ridematch::sim::traffic::TrafficMode;
 use ridematch::sim::{scenario_matcher, simulate, tables, Event, Observer, Scenario};
 use std::collections::BTreeMap;
@@ -149,7 +150,8 @@ struct Trace {
 /// dropped off twice, a rider dropped by the vehicle that picked them up, occupancy within capacity at
 /// every moment, request times within the loading window, each vehicle at a stop's node when it serves it, consecutive links of one vehicle or
 /// trip adjacent (`link_ends`), no complete traversal faster than free flow; with `traffic = "off"`
-/// also no widened window and every stop within its window.
+/// also no widened window and every stop within its window; and the replay of `ridematch analyze`
+/// accepts the log.
 pub fn invariants(events: &[Event], net: &RoadNetwork) -> Vec<String> {
     let mut bad = Vec::new();
     let Some(Event::Start { scenario, fleet, traffic, .. }) = events.first() else {
@@ -172,7 +174,8 @@ pub fn invariants(events: &[Event], net: &RoadNetwork) -> Vec<String> {
     for ev in events {
         match *ev {
             Event::Place { vehicle, node } => at[vehicle as usize] = Some(node),
-            Event::Reveal { t, request, origin, destination, pax, latest_departure, latest_arrival, .. } => {
+            Event::Reveal { t_ms, request, origin, destination, pax, latest_departure, latest_arrival, .. } => {
+                let t = t_ms / 1000;
                 if !(start..end).contains(&t) {
                     bad.push(format!("request {request} revealed at {t}, outside the loading window [{start}, {end})"));
                 }
@@ -287,6 +290,16 @@ pub fn invariants(events: &[Event], net: &RoadNetwork) -> Vec<String> {
             let r = &revealed[request];
             if tr.pickup.is_some_and(|(_, t)| t > r.q * 1000) || tr.dropoff.is_some_and(|t| t > r.l * 1000) {
                 bad.push(format!("request {request} served outside its window under free flow"));
+            }
+        }
+    }
+    // The replay that `analyze` runs accepts every log the simulator writes.
+    let numbered: Vec<(usize, Event)> = events.iter().cloned().enumerate().map(|(i, e)| (i + 1, e)).collect();
+    match TravelTimes::free_flow(net) {
+        Err(e) => bad.push(format!("free-flow oracle: {e}")),
+        Ok(ff) => {
+            if let Err(e) = replay(&numbered, net, &ff) {
+                bad.push(format!("replay: {e}"));
             }
         }
     }

@@ -70,7 +70,8 @@ enum Command {
     /// Run a rolling-horizon simulation of a scenario file: summary.json, updates.csv, requests.csv,
     /// vehicles.csv (and events.jsonl with --events) in --out, or the summary on stdout.
     Simulate(SimulateArgs),
-    /// Recompute a simulation's summary and tables from its saved events.jsonl.
+    /// Replay a simulation's saved events.jsonl (refusing a log that contradicts itself, naming the line
+    /// and the rule), then recompute its summary and tables from it.
     Analyze {
         /// The run's folder (holding events.jsonl).
         dir: PathBuf,

@@ -379,6 +379,12 @@ fn every_single_line_mutation_of_a_queue_log_is_refused_or_changes_nothing() {
     }
     assert!(run.events.iter().any(|e| matches!(e, Event::Link { partial: true, .. })), "no partial traversal");
     assert!(matches!(run.events.last(), Some(Event::End { reason: ridematch::sim::events::EndReason::TimeCap, .. })));
+    // One time unit: every timed event carries `t_ms`, none a `t` in seconds.
+    for l in &run.lines {
+        let v: Value = serde_json::from_str(l).unwrap();
+        let timed = !["start", "place"].contains(&v["event"].as_str().unwrap());
+        assert!(v.get("t").is_none() && (v.get("t_ms").is_some() == timed), "{l}");
+    }
     let tally = mutate_all(&run, dir.path(), "queue");
     assert!(tally.refused > 3 * run.events.len(), "{} refused", tally.refused);
     check_cli(dir.path(), "queue", &tally);
@@ -418,4 +424,22 @@ fn structural_refusals_name_the_file_and_line() {
         assert_eq!(r.status.code(), Some(2), "{name}: {err}");
         assert!(err.contains("events.jsonl") && err.contains(want), "{name}: {err}");
     }
+}
+
+/// A run without shared requests has no service rate: `null` in summary.json, not 0.
+#[test]
+fn a_run_without_requests_has_a_null_service_rate() {
+    let text = format!(
+        "version = 1\nnetwork = \"grid:3x3\"\nseed = 1\n[demand]\nstart = \"07:45\"\nend = \"07:46\"\n{}\
+         [fleet]\nsize = 1\ncapacity = 2\n[traffic]\nmode = \"bpr\"\n",
+        sim::trips_toml(&[("07:45:10", 0, 8, false)])
+    );
+    let (events, _) = sim::run(&sim::scenario(&text));
+    let net = sim::load("grid:3x3");
+    assert_eq!(sim::invariants(&events, &net.network), Vec::<String>::new());
+    let t = ridematch::sim::tables(&events).unwrap();
+    assert_eq!((t.summary.requests_total, t.summary.private_arrived), (0, 1));
+    assert_eq!(t.summary.service_rate, None);
+    let json: Value = serde_json::to_value(&t.summary).unwrap();
+    assert!(json["service_rate"].is_null(), "{json}");
 }

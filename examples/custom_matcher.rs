@@ -138,11 +138,12 @@ fn main() -> Result<(), Error> {
     // ---- The same matcher in a rolling-horizon simulation -------------------------------------------
     let summary = tiny_simulation()?;
     println!(
-        "simulation ({}): {} of {} requests served ({:.1}%), {:.2} km per vehicle, wait {:.2} min, detour {:.2} min",
+        "simulation ({}): {} of {} requests served ({}), {:.2} km per vehicle, wait {:.2} min, detour {:.2} min",
         summary.algorithm,
         summary.requests_served,
         summary.requests_total,
-        100.0 * summary.service_rate,
+        // No service rate without requests.
+        summary.service_rate.map_or("no request".into(), |r| format!("{:.1}%", 100.0 * r)),
         summary.vkt_km_per_vehicle,
         summary.wait_min,
         summary.detour_min

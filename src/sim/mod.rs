@@ -13,6 +13,7 @@ pub mod events;
 pub mod fleet;
 pub mod ids;
 pub mod indicators;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod toml_file;

@@ -303,7 +303,7 @@ mod tests {
         file.matcher.algo = algo.into();
         let scenario = file.validate().expect("a valid variant");
         let mut summary = b.1.clone();
-        summary.service_rate = service;
+        summary.service_rate = Some(service);
         summary.updates_cut = usize::from(seed == 2);
         let id = run_id(name, algo, "", seed);
         let spec =

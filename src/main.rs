@@ -144,7 +144,8 @@ enum Reproduce {
 
 #[derive(clap::Args)]
 struct PaperArgs {
-    /// The smoke test: one seed, fewer points, demand and fleet scaled by 1/4 (about a minute).
+    /// A smoke test of the pipeline, not findings: one seed, fewer points, demand and fleet scaled by
+    /// 1/4 (a few seconds); its report and verdicts are labelled as a smoke test's.
     #[arg(long)]
     quick: bool,
     /// Run on another network (trips and fleet scaled to the paper's load per node).
@@ -493,7 +494,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
 
     struct Watch {
         dump: Option<BatchDump>,
-        bar: indicatif::ProgressBar,
+        bar: ridematch::report::progress::Progress,
         start: Option<i64>,
     }
     impl Observer for Watch {
@@ -511,14 +512,15 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             self.bar.set_position((now_s - start).max(0) as u64);
         }
     }
-    let bar = progress_bar(1, "{elapsed_precise} [{bar:40}] {pos}/{len} simulated s (to the last request)");
+    let bar =
+        progress_bar(1, "{elapsed_precise} [{bar:40}] {pos}/{len} simulated s (to the last request)", "simulated s");
     let mut watch = Watch { dump: a.dump_batches.as_ref().map(|_| BatchDump::default()), bar, start: None };
     // Bad input found while the run starts (explicit nodes out of range, no OD demand) is the scenario's.
     let events = simulate(&scenario, &network, matcher.as_ref(), &mut watch).map_err(|e| match e.kind() {
         ridematch::ErrorKind::BadInput => e.in_file(&a.scenario),
         _ => e,
     })?;
-    watch.bar.finish_and_clear();
+    watch.bar.finish();
     if let (Some(dir), Some(dump)) = (&a.dump_batches, &watch.dump) {
         dump.write(dir)?;
     }
@@ -548,16 +550,26 @@ fn reproduce_paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
     };
     let cfg = PaperConfig { seeds: a.seeds, quick: a.quick, network };
     let (grid, runs) = runs(&cfg)?;
-    let bar = progress_bar(runs.len() as u64, "{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})");
+    let bar = progress_bar(runs.len() as u64, "{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})", "runs");
     let started = Instant::now();
     let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, Shard::ALL, a.jobs, &a.out, &|_| bar.inc(1))?;
-    bar.finish_and_clear();
+    bar.finish();
     let gap = if a.gap.is_file() { Some(ridematch::report::paper::read_gap_reference(&a.gap)?) } else { None };
     let (report, files) = write_dir(&a.out, |staging| {
-        ridematch::report::paper::write_paper_report(&outcome.records, gap.as_ref(), staging)
+        let opts = ridematch::report::paper::PaperReportOptions { gap: gap.as_ref(), smoke_test: a.quick };
+        ridematch::report::paper::write_paper_report(&outcome.records, &opts, staging)
     })?;
-    let verdicts: Vec<String> =
+    let mut verdicts: Vec<String> =
         report.claims.iter().map(|c| format!("  {:<24} {}", c.verdict.as_str(), c.statement)).collect();
+    verdicts.extend(
+        report
+            .timing_claims
+            .iter()
+            .map(|c| format!("  {:<24} {} (wall-clock: timing.md)", c.verdict.as_str(), c.statement)),
+    );
+    if a.quick {
+        verdicts.insert(0, "smoke-test verdicts (one seed, scaled down): not findings".into());
+    }
     say(&format!(
         "{} runs ({} now, {} already finished) in {:.0} s; the report ({} files) in {}\n{}",
         runs.len(),
@@ -586,9 +598,9 @@ fn sweep(
     let base = grid_file.parent().unwrap_or(std::path::Path::new("."));
     let runs = grid.expand(|f| ridematch::sim::Scenario::load(&base.join(f))).map_err(|e| e.in_file(grid_file))?;
     let mine = shard.select(&runs).len();
-    let bar = progress_bar(mine as u64, "{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})");
+    let bar = progress_bar(mine as u64, "{elapsed_precise} [{bar:40}] {pos}/{len} runs (eta {eta})", "runs");
     let outcome = ridematch::report::sweep::run_sweep(&grid.name, &runs, shard, jobs, out, &|_| bar.inc(1))?;
-    bar.finish_and_clear();
+    bar.finish();
     say(&format!(
         "shard {}/{}: {} runs ({} run now, {} already finished); {} finished runs in {}",
         shard.index,
@@ -656,14 +668,14 @@ fn gap(a: GapArgs) -> anyhow::Result<ExitCode> {
         let keep = ["size 2x4", "size 3x6", "size 30x90 (LP bound)", "hotspot demand"];
         cfg.families = default_families().into_iter().filter(|f| keep.contains(&f.name.as_str())).collect();
     }
-    // A progress bar on a terminal, nothing otherwise (the study itself only reports to a callback).
+    // A progress bar on a terminal, lines every few seconds otherwise (the study reports to a callback).
     let total = (cfg.families.len() * cfg.instances) as u64;
-    let bar = progress_bar(total, "{bar:40} {pos}/{len} instances, {elapsed} {msg}");
+    let bar = progress_bar(total, "{bar:40} {pos}/{len} instances, {elapsed} {msg}", "instances");
     let study = run_with(&cfg, &mut |p| {
+        bar.set_message(p.family);
         bar.set_position(p.done as u64);
-        bar.set_message(p.family.to_string());
     });
-    bar.finish_and_clear();
+    bar.finish();
     let study = study?;
     let (note, files) = write_dir(&a.out, |dir| ridematch::report::gap::write(dir, &study).map(|(_, note)| note))?;
     if let Some(n) = &note {
@@ -706,10 +718,10 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     let (oracle, sampler) = network_and_demand(&a.network, Demand::Auto)?;
     let cfg = tu::TuConfig { count: a.count, seed: a.seed, network: a.network.clone(), ..tu::TuConfig::default() };
-    // A progress bar on a terminal only; the study reports through the callback and does no I/O.
-    let bar = progress_bar(a.count as u64, "tu {bar:40} {pos}/{len} instances, {elapsed} (eta {eta})");
+    // A progress bar on a terminal, lines otherwise; the study reports through the callback, no I/O.
+    let bar = progress_bar(a.count as u64, "tu {bar:40} {pos}/{len} instances, {elapsed} (eta {eta})", "instances");
     let summary = tu::tu_study(&cfg, &oracle, &sampler, &mut |done, _| bar.set_position(done as u64))?;
-    bar.finish_and_clear();
+    bar.finish();
     let runtime_s = start.elapsed().as_secs_f64();
     let mut json = serde_json::to_value(&summary)?;
     // Every count also at the top level (`lemma1_holds`, `lp_equals_exact`, …), as SPEC §5's readers expect.
@@ -838,20 +850,10 @@ fn solver_error(file: &std::path::Path, e: ridematch_solvers::SolverError) -> ri
     }
 }
 
-/// Writes `text` and a line end to standard output. A closed pipe (`ridematch ... | head`) ends the
-/// output quietly instead of panicking; any other write error is reported.
-/// A progress bar of `len` steps drawn with `template` on a terminal (stderr); hidden otherwise, so that
-/// logs and pipes stay quiet.
-fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(len);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
-        bar.set_style(style);
-    }
-    bar
+/// A progress display of `len` steps of `unit` on standard error: a bar drawn with `template` on a
+/// terminal, a line every few seconds with an estimate of the time left otherwise (a log, CI).
+fn progress_bar(len: u64, template: &str, unit: &str) -> ridematch::report::progress::Progress {
+    ridematch::report::progress::Progress::stderr(len, template, unit)
 }
 
 /// `--jobs` is 1 to 256 parallel runs.
@@ -863,6 +865,8 @@ fn check_jobs(jobs: usize) -> Result<(), ridematch::Error> {
     }
 }
 
+/// Writes `text` and a line end to standard output. A closed pipe (`ridematch ... | head`) ends the
+/// output quietly instead of panicking; any other write error is reported.
 fn say(text: &str) -> anyhow::Result<()> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();

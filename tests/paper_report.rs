@@ -2,7 +2,9 @@
 //! of the paper's scenario files (300 trips, fleets of 8–16, the paper's names so the report finds
 //! them), and on hand-made records where a verdict or an interval must take a known value.
 
-use ridematch::report::paper::{read_gap_reference, write_paper_report, PaperReport, PAPER_RESULTS_CSV};
+use ridematch::report::paper::{
+    read_gap_reference, write_paper_report, PaperReport, PaperReportOptions, PAPER_RESULTS_CSV, TIMING_FILES,
+};
 use ridematch::sim::events::EndReason;
 use ridematch::sim::{scenario_matcher, simulate, tables, Quiet, Scenario};
 use ridematch::study::paper_claims::Verdict;
@@ -68,7 +70,8 @@ fn records() -> &'static [RunRecord] {
 fn report(dir: &Path) -> PaperReport {
     let gap = read_gap_reference(&Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/gap/aggregates.csv"))
         .expect("the shipped gap study reads");
-    write_paper_report(records(), Some(&gap), dir).expect("the report is written")
+    write_paper_report(records(), &PaperReportOptions { gap: Some(&gap), smoke_test: false }, dir)
+        .expect("the report is written")
 }
 
 /// Rows of a Markdown table whose first cell starts with `scenario` and that name `variant`.
@@ -94,6 +97,8 @@ fn the_report_has_every_file_claim_and_row() {
         "paper_results.csv",
         "claims.csv",
         "aggregates.csv",
+        "timing.md",
+        "timing.csv",
     ] {
         assert!(dir.path().join(f).is_file(), "{f} written");
         assert!(rep.files.contains(&dir.path().join(f)), "{f} listed");
@@ -113,7 +118,7 @@ fn the_report_has_every_file_claim_and_row() {
     // Every claim has a verdict and a line in the README; the ones whose runs are missing say so.
     let readme = std::fs::read_to_string(dir.path().join("README.md")).expect("README");
     assert!(readme.contains("Meshkani & Farooq, Table 3 and Fig. 10"));
-    assert_eq!(rep.claims.len(), 18);
+    assert_eq!((rep.claims.len(), rep.timing_claims.len()), (17, 1));
     for c in &rep.claims {
         assert!(readme.contains(&c.statement), "{} in the README", c.id);
         assert!(readme.contains(&format!("**{}**", c.verdict)), "{}", c.id);
@@ -131,8 +136,9 @@ fn the_report_has_every_file_claim_and_row() {
     {
         assert_ne!(by_id(id).verdict, Verdict::NotRun, "{id}: {}", by_id(id).reason);
     }
-    // Judged on 210 and 290, 270 noted as not run.
-    let comp = by_id("fig10-computation");
+    // Judged on 210 and 290, 270 noted as not run; in timing.md, not in claims.csv.
+    let comp = &rep.timing_claims[0];
+    assert_eq!(comp.id, "fig10-computation");
     assert_ne!(comp.verdict, Verdict::NotRun);
     assert!(comp.reason.contains("judged without (not run): fleet 270: no gmomatch run"), "{}", comp.reason);
 
@@ -226,7 +232,7 @@ fn intervals_and_verdicts_on_hand_made_numbers() {
     capped.summary.updates_cut = 2;
     recs.push(capped);
     let dir = tempfile::tempdir().expect("temp dir");
-    let rep = write_paper_report(&recs, None, dir.path()).expect("report");
+    let rep = write_paper_report(&recs, &PaperReportOptions::default(), dir.path()).expect("report");
     let verdict = |id: &str| rep.claims.iter().find(|c| c.id == id).map(|c| c.verdict).expect(id);
     assert_eq!(verdict("fig10-service-290"), Verdict::Holds);
     assert_eq!(verdict("fig10-service-210"), Verdict::DirectionOnly);
@@ -237,4 +243,75 @@ fn intervals_and_verdicts_on_hand_made_numbers() {
     assert!(readme.contains("`fig10-fleet230-gmomatch-s1`: end = time_cap"), "{readme}");
     assert!(readme.contains("2 of"));
     assert!(readme.contains("No gap reference was given"));
+}
+
+/// The files of a report folder by name.
+fn folder(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .expect("the folder")
+        .map(|e| e.expect("an entry"))
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).expect("a file")))
+        .collect()
+}
+
+#[test]
+fn measured_times_change_only_the_timing_files() {
+    // The same runs with other measured times (another machine, another load): only the timing files
+    // may change; the claim on them moves with them.
+    let slow: Vec<RunRecord> = records()
+        .iter()
+        .map(|r| {
+            let mut r = r.clone();
+            let k = if r.spec.algorithm == "gmomatch" { 7.0 } else { 1.0 };
+            r.summary.cost_time_s_per_update = k * 0.01 + r.summary.cost_time_s_per_update;
+            r.summary.solution_time_s_per_update *= 3.0;
+            r.summary.wall_time.total_s += 100.0;
+            r
+        })
+        .collect();
+    let (d1, d2) = (tempfile::tempdir().expect("temp dir"), tempfile::tempdir().expect("temp dir"));
+    let r1 = write_paper_report(records(), &PaperReportOptions::default(), d1.path()).expect("report");
+    let r2 = write_paper_report(&slow, &PaperReportOptions::default(), d2.path()).expect("report");
+    let (f1, f2) = (folder(d1.path()), folder(d2.path()));
+    assert_eq!(f1.keys().collect::<Vec<_>>(), f2.keys().collect::<Vec<_>>());
+    for (name, bytes) in &f1 {
+        if TIMING_FILES.contains(&name.as_str()) {
+            assert!(bytes != &f2[name], "{name} shows the times");
+        } else {
+            assert!(bytes == &f2[name], "{name} changed with the measured times");
+        }
+    }
+    assert_eq!(r1.claims, r2.claims);
+    assert_ne!(r1.timing_claims[0].ours, r2.timing_claims[0].ours);
+    // The timing claim is judged in timing.md; the README's table says where it is.
+    let timing = String::from_utf8_lossy(&f2["timing.md"]).into_owned();
+    let claim = &r2.timing_claims[0];
+    assert!(timing.contains(&claim.statement) && timing.contains(&format!("**{}**", claim.verdict)), "{timing}");
+    assert!(timing.contains("![fig10h-computation-time.svg]"));
+    let readme = String::from_utf8_lossy(&f2["README.md"]).into_owned();
+    let row = readme.lines().find(|l| l.starts_with(&format!("| {}", claim.statement))).expect("the README's row");
+    assert!(row.contains("| in `timing.md` |"), "{row}");
+    assert!(!readme.contains("fig10h-computation-time.svg)"), "Fig. 10h is shown in timing.md");
+    let (h, _) = f2["timing.csv"].split_at(f2["timing.csv"].iter().position(|&b| b == b'\n').expect("a header"));
+    let h = String::from_utf8_lossy(h);
+    assert!(h.contains("computation_time_s_per_update_mean") && h.contains("cost_time_s_per_update_paper"), "{h}");
+}
+
+#[test]
+fn the_readme_lists_the_files_it_wrote() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let rep = report(dir.path());
+    let readme = std::fs::read_to_string(dir.path().join("README.md")).expect("README");
+    let files = readme.split("## Files").nth(1).expect("a Files section");
+    // Every file name in backquotes exists; the figures' count is the SVGs written.
+    for name in files.split('`').skip(1).step_by(2).filter(|n| n.contains('.') && !n.starts_with('.')) {
+        assert!(dir.path().join(name).is_file(), "{name} listed but not written");
+    }
+    assert!(!files.contains("*.png"), "{files}");
+    let svgs = rep.files.iter().filter(|p| p.extension().is_some_and(|e| e == "svg")).count();
+    if rep.figure_note.is_none() {
+        assert!(files.contains(&format!("- {svgs} figures, each as `.svg` and as a `.png` bitmap")), "{files}");
+        let pngs = rep.files.iter().filter(|p| p.extension().is_some_and(|e| e == "png")).count();
+        assert_eq!(pngs, svgs);
+    }
 }

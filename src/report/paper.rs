@@ -1,8 +1,10 @@
 //! The reproduction report of Meshkani & Farooq's Fig. 10 and Table 3 from a sweep's records:
 //! `README.md` (claim by claim, ours against theirs, with a verdict by a stated rule), `fig10.csv/md`,
-//! `table3.csv/md`, `aggregates.csv` (every group and indicator), `claims.csv`, the published numbers
-//! `paper_results.csv`, and the figures (SVG and PNG). Numbers come from
-//! [`crate::study::paper_stats`], verdicts from [`crate::study::paper_claims`].
+//! `table3.csv/md`, `aggregates.csv` (every group and simulated indicator), `claims.csv`, the
+//! published numbers `paper_results.csv`, and the figures (SVG and PNG). The measured (wall-clock)
+//! times and the claim on them are in files of their own, [`TIMING_FILES`]: every other file is the
+//! same bytes for the same runs. Numbers come from [`crate::study::paper_stats`], verdicts from
+//! [`crate::study::paper_claims`].
 
 use super::figures::{self, LineChart, Marker, PointSet, Style};
 use super::table::{cell, Table};
@@ -122,11 +124,32 @@ fn size_requests(family: &str) -> Option<u32> {
     dims.split_once('x')?.1.parse().ok()
 }
 
+/// The report's files that hold measured (wall-clock) times: `timing.md` (the computation-time
+/// claim with its verdict, the times per group), `timing.csv` (the times per group) and Fig. 10h.
+/// They differ from run to run; every other file of the report is the same bytes for the same runs.
+pub const TIMING_FILES: [&str; 4] =
+    ["timing.md", "timing.csv", "fig10h-computation-time.svg", "fig10h-computation-time.png"];
+
+/// The figure of the computation times (a timing file).
+const TIMING_FIGURE: &str = "fig10h-computation-time";
+
+/// How [`write_paper_report`] writes the report.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PaperReportOptions<'a> {
+    /// The gap study's served gaps, shown beside each algorithm's dynamic service rate.
+    pub gap: Option<&'a GapReference>,
+    /// The records are `reproduce paper --quick`'s smoke test (one seed, a subset of the points, scaled
+    /// down): the report says so and labels its verdicts as a smoke test's, not findings.
+    pub smoke_test: bool,
+}
+
 /// What [`write_paper_report`] produced.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PaperReport {
-    /// Every claim with its verdict, in the report's order.
+    /// Every claim on simulated quantities with its verdict, in the report's order (`claims.csv`).
     pub claims: Vec<Claim>,
+    /// The claims on measured times with their verdicts (`timing.md`).
+    pub timing_claims: Vec<Claim>,
     /// The per (scenario, algorithm, label) summaries.
     pub groups: Vec<Group>,
     /// Runs that hit the time cap, had updates cut, or solver failures.
@@ -137,17 +160,21 @@ pub struct PaperReport {
     pub figure_note: Option<String>,
 }
 
-/// Writes the reproduction report of `records` into the existing folder `out` (see the module docs);
-/// `gap`, when given, adds each algorithm's batch optimality gap beside its dynamic service rate.
+/// Writes the reproduction report of `records` into the existing folder `out` (see the module docs).
 /// Figures that cannot be drawn (no font) are skipped and the reason returned and written in the
 /// report; every other file is always written.
 ///
 /// # Errors
 /// A file that cannot be written, naming it.
-pub fn write_paper_report(records: &[RunRecord], gap: Option<&GapReference>, out: &Path) -> Result<PaperReport, Error> {
+pub fn write_paper_report(
+    records: &[RunRecord],
+    opts: &PaperReportOptions<'_>,
+    out: &Path,
+) -> Result<PaperReport, Error> {
     let paper = paper_stats::parse_paper_results("paper_results.csv", PAPER_RESULTS_CSV)?;
     let groups = paper_stats::aggregate(records);
     let claims = paper_claims::claims(&groups, &paper);
+    let timing_claims = paper_claims::timing_claims(&groups);
     let run_issues = paper_stats::run_issues(records);
     let mut files = Vec::new();
     let mut put = |name: &str, bytes: &[u8]| -> Result<(), Error> {
@@ -156,31 +183,48 @@ pub fn write_paper_report(records: &[RunRecord], gap: Option<&GapReference>, out
         files.push(path);
         Ok(())
     };
-    let fig10 = fig10_table(&groups, &paper);
-    let table3 = table3_table(&groups, &paper);
+    let sim = &Indicator::SIMULATED;
+    let fig10 = points_table(&groups, &paper, is_fig10, sim);
+    let table3 = points_table(&groups, &paper, |p| !is_fig10(p), sim);
     put("paper_results.csv", PAPER_RESULTS_CSV.as_bytes())?;
     put("fig10.csv", fig10.csv.csv().as_bytes())?;
     put("fig10.md", fig10.markdown.markdown().as_bytes())?;
     put("table3.csv", table3.csv.csv().as_bytes())?;
     put("table3.md", table3.markdown.markdown().as_bytes())?;
     put("aggregates.csv", aggregates_table(&groups).csv().as_bytes())?;
-    put("claims.csv", claims_table(&claims).csv().as_bytes())?;
+    put("claims.csv", claims_table(&claims, opts.smoke_test).csv().as_bytes())?;
+    put("timing.csv", timing_table(&groups, &paper).csv().as_bytes())?;
     let (figs, figure_note) = figures::write_all(out, &charts(&groups, &paper));
+    let timing = Timing {
+        groups: &groups,
+        paper: &paper,
+        claims: &timing_claims,
+        figs: &figs,
+        figure_note: figure_note.as_deref(),
+        smoke_test: opts.smoke_test,
+    };
+    put("timing.md", timing_md(&timing).as_bytes())?;
     let readme = readme(&Readme {
         records,
         groups: &groups,
         claims: &claims,
+        timing_claims: &timing_claims,
         issues: &run_issues,
-        gap,
+        gap: opts.gap,
         figs: &figs,
         figure_note: figure_note.as_deref(),
         fig10: &fig10.markdown,
         table3: &table3.markdown,
+        smoke_test: opts.smoke_test,
     });
     put("README.md", readme.as_bytes())?;
     files.extend(figs);
     files.sort();
-    Ok(PaperReport { claims, groups, run_issues, files, figure_note })
+    Ok(PaperReport { claims, timing_claims, groups, run_issues, files, figure_note })
+}
+
+fn is_fig10(p: &PaperPoint) -> bool {
+    matches!(p, PaperPoint::Fig10 { .. })
 }
 
 /// A table in its two renderings: the CSV with separate columns, the Markdown with `mean ± CI [paper]`.
@@ -229,10 +273,9 @@ fn md_cell(ours: Option<&MeanCi>, paper: Option<f64>, ind: Indicator) -> String 
     }
 }
 
-/// The CSV's cells of one row: per indicator the mean, the half-width and the paper's value.
-fn csv_cells(g: Option<&Group>, paper: Option<&PaperRow>) -> Vec<String> {
-    Indicator::ALL
-        .iter()
+/// The CSV's cells of one row: per indicator of `inds` the mean, the half-width and the paper's value.
+fn csv_cells(g: Option<&Group>, paper: Option<&PaperRow>, inds: &[Indicator]) -> Vec<String> {
+    inds.iter()
         .flat_map(|&ind| {
             let m = g.and_then(|g| g.get(ind));
             [cell(m.map(|m| m.mean)), cell(m.and_then(|m| m.half_width)), cell(paper.and_then(|p| p.value(ind)))]
@@ -240,10 +283,10 @@ fn csv_cells(g: Option<&Group>, paper: Option<&PaperRow>) -> Vec<String> {
         .collect()
 }
 
-fn csv_header(keys: &[&str]) -> Vec<String> {
+fn csv_header(keys: &[&str], inds: &[Indicator]) -> Vec<String> {
     keys.iter()
         .map(|k| k.to_string())
-        .chain(Indicator::ALL.iter().flat_map(|i| {
+        .chain(inds.iter().flat_map(|i| {
             let k = i.key();
             [format!("{k}_mean"), format!("{k}_ci95"), format!("{k}_paper")]
         }))
@@ -259,9 +302,14 @@ struct Row<'a> {
     published: Option<&'a PaperRow>,
 }
 
-/// The rows of a table: every (point, algorithm, label) we ran or the paper published at the points
-/// `keep` selects, in point then algorithm order.
-fn rows<'a>(groups: &'a [Group], paper: &'a [PaperRow], keep: impl Fn(&PaperPoint) -> bool) -> Vec<Row<'a>> {
+/// The rows of a table: every (point, algorithm, label) we ran, or the paper published a value of
+/// `inds` for, at the points `keep` selects, in point then algorithm order.
+fn rows<'a>(
+    groups: &'a [Group],
+    paper: &'a [PaperRow],
+    keep: impl Fn(&PaperPoint) -> bool,
+    inds: &[Indicator],
+) -> Vec<Row<'a>> {
     let mut out: Vec<Row<'a>> = Vec::new();
     for g in groups {
         let Some(point) = g.point.filter(|p| keep(p)) else { continue };
@@ -270,6 +318,9 @@ fn rows<'a>(groups: &'a [Group], paper: &'a [PaperRow], keep: impl Fn(&PaperPoin
     }
     for r in paper {
         let Some(point) = r.point().filter(|p| keep(p)) else { continue };
+        if !inds.iter().any(|&i| r.value(i).is_some()) {
+            continue;
+        }
         if !out.iter().any(|o| o.point == point && o.algorithm == r.algorithm && o.label.is_empty()) {
             out.push(Row {
                 point,
@@ -288,23 +339,22 @@ fn rows<'a>(groups: &'a [Group], paper: &'a [PaperRow], keep: impl Fn(&PaperPoin
     out
 }
 
-/// The Markdown indicators of `fig10.md` and `table3.md`: all but the computation time (the CSV has
-/// it; the Markdown shows its two parts).
-fn md_indicators() -> impl Iterator<Item = Indicator> {
-    Indicator::ALL.into_iter().filter(|&i| i != Indicator::ComputationTimeS)
+fn md_header(keys: &[&str], inds: &[Indicator]) -> Vec<String> {
+    keys.iter().map(|k| k.to_string()).chain(inds.iter().map(|i| i.label().to_string())).collect()
 }
 
-fn md_header(keys: &[&str]) -> Vec<String> {
-    keys.iter().map(|k| k.to_string()).chain(md_indicators().map(|i| i.label().to_string())).collect()
-}
-
-/// One table over the points `keep` selects.
-fn points_table(groups: &[Group], paper: &[PaperRow], keep: impl Fn(&PaperPoint) -> bool) -> Rendered {
+/// One table of the indicators `inds` over the points `keep` selects.
+fn points_table(
+    groups: &[Group],
+    paper: &[PaperRow],
+    keep: impl Fn(&PaperPoint) -> bool,
+    inds: &[Indicator],
+) -> Rendered {
     let keys = ["scenario", "fleet", "demand_pct", "f_min", "cap", "algorithm", "label", "seeds", "setup_as_paper"];
-    let mut csv = Table { header: csv_header(&keys), rows: Vec::new() };
+    let mut csv = Table { header: csv_header(&keys, inds), rows: Vec::new() };
     let md_keys = ["scenario", "fleet", "demand %", "f (min)", "cap", "algorithm", "seeds"];
-    let mut md = Table { header: md_header(&md_keys), rows: Vec::new() };
-    for Row { point: p, algorithm: algo, label, group: g, published: r } in rows(groups, paper, keep) {
+    let mut md = Table { header: md_header(&md_keys, inds), rows: Vec::new() };
+    for Row { point: p, algorithm: algo, label, group: g, published: r } in rows(groups, paper, keep, inds) {
         let (fleet, demand, f, cap) = coordinates(p);
         let name = g.map_or_else(|| p.name(), |g| g.scenario_name.clone());
         let seeds = g.map_or(0, |g| g.seeds.len());
@@ -320,7 +370,7 @@ fn points_table(groups: &[Group], paper: &[PaperRow], keep: impl Fn(&PaperPoint)
             seeds.to_string(),
             as_paper,
         ];
-        row.extend(csv_cells(g, r));
+        row.extend(csv_cells(g, r, inds));
         csv.push(row);
         let variant = if label.is_empty() { algo } else { format!("{algo} ({label})") };
         let scaled = g.is_some_and(|g| !g.setup.matches(p));
@@ -333,24 +383,16 @@ fn points_table(groups: &[Group], paper: &[PaperRow], keep: impl Fn(&PaperPoint)
             variant,
             seeds.to_string(),
         ];
-        row.extend(md_indicators().map(|i| md_cell(g.and_then(|g| g.get(i)), r.and_then(|r| r.value(i)), i)));
+        row.extend(inds.iter().map(|&i| md_cell(g.and_then(|g| g.get(i)), r.and_then(|r| r.value(i)), i)));
         md.push(row);
     }
     Rendered { csv, markdown: md }
 }
 
-fn fig10_table(groups: &[Group], paper: &[PaperRow]) -> Rendered {
-    points_table(groups, paper, |p| matches!(p, PaperPoint::Fig10 { .. }))
-}
-
-fn table3_table(groups: &[Group], paper: &[PaperRow]) -> Rendered {
-    points_table(groups, paper, |p| !matches!(p, PaperPoint::Fig10 { .. }))
-}
-
-/// Every group (paper scenario or not) with every indicator.
+/// Every group (paper scenario or not) with every simulated indicator.
 fn aggregates_table(groups: &[Group]) -> Table {
     let mut header = vec!["scenario".to_string(), "algorithm".into(), "label".into(), "options".into(), "seeds".into()];
-    header.extend(Indicator::ALL.iter().flat_map(|i| [format!("{}_mean", i.key()), format!("{}_ci95", i.key())]));
+    header.extend(Indicator::SIMULATED.iter().flat_map(|i| [format!("{}_mean", i.key()), format!("{}_ci95", i.key())]));
     let mut t = Table { header, rows: Vec::new() };
     for g in groups {
         let mut row = vec![
@@ -360,7 +402,7 @@ fn aggregates_table(groups: &[Group]) -> Table {
             g.setup.options.join(" "),
             g.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(" "),
         ];
-        row.extend(Indicator::ALL.iter().flat_map(|&i| {
+        row.extend(Indicator::SIMULATED.iter().flat_map(|&i| {
             let m = g.get(i);
             [cell(m.map(|m| m.mean)), cell(m.and_then(|m| m.half_width))]
         }));
@@ -369,8 +411,40 @@ fn aggregates_table(groups: &[Group]) -> Table {
     t
 }
 
-fn claims_table(claims: &[Claim]) -> Table {
-    let mut t = Table::new(&["id", "claim", "paper", "ours", "verdict", "reason", "rule"]);
+/// `timing.csv`: every group with the measured times per update (`_mean`, `_ci95`) and, for the
+/// paper's own algorithm settings, Table 3's printed cost and solution times (`_paper`).
+fn timing_table(groups: &[Group], paper: &[PaperRow]) -> Table {
+    let keys = ["scenario", "algorithm", "label", "options", "seeds"];
+    let mut t = Table { header: csv_header(&keys, &Indicator::WALL_CLOCK), rows: Vec::new() };
+    for g in groups {
+        let published = match g.point {
+            Some(p) if g.label.is_empty() => paper_row(paper, p, &g.algorithm),
+            _ => None,
+        };
+        let mut row = vec![
+            g.scenario_name.clone(),
+            g.algorithm.clone(),
+            g.label.clone(),
+            g.setup.options.join(" "),
+            g.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(" "),
+        ];
+        row.extend(csv_cells(Some(g), published, &Indicator::WALL_CLOCK));
+        t.push(row);
+    }
+    t
+}
+
+/// What a verdict rests on: the smoke test's runs, or the reproduction's.
+fn evidence(smoke_test: bool) -> &'static str {
+    if smoke_test {
+        "smoke test"
+    } else {
+        "reproduction"
+    }
+}
+
+fn claims_table(claims: &[Claim], smoke_test: bool) -> Table {
+    let mut t = Table::new(&["id", "claim", "paper", "ours", "verdict", "reason", "rule", "evidence"]);
     for c in claims {
         t.push(vec![
             c.id.clone(),
@@ -380,6 +454,7 @@ fn claims_table(claims: &[Claim]) -> Table {
             c.verdict.as_str().to_string(),
             c.reason.clone(),
             c.rule.to_string(),
+            evidence(smoke_test).to_string(),
         ]);
     }
     t
@@ -665,12 +740,14 @@ struct Readme<'a> {
     records: &'a [RunRecord],
     groups: &'a [Group],
     claims: &'a [Claim],
+    timing_claims: &'a [Claim],
     issues: &'a [RunIssue],
     gap: Option<&'a GapReference>,
     figs: &'a [PathBuf],
     figure_note: Option<&'a str>,
     fig10: &'a Table,
     table3: &'a Table,
+    smoke_test: bool,
 }
 
 /// The distinct values of `f` over the records, joined.
@@ -685,8 +762,49 @@ fn distinct(records: &[RunRecord], f: impl Fn(&RunRecord) -> String) -> String {
     }
 }
 
+/// The smoke test's warning, at the top of its README and `timing.md`.
+fn smoke_banner() -> String {
+    format!(
+        "**A smoke test, not findings.** These are the runs of `ridematch reproduce paper --quick`: one seed per \
+         point, a subset of the points, demand and fleet scaled by {}. They check that the pipeline runs from \
+         the scenarios to this report; their verdicts say nothing about the paper (the full run, `ridematch \
+         reproduce paper`, gives other ones).\n\n",
+        crate::study::paper::QUICK_SCALE
+    )
+}
+
+/// `N claims on simulated quantities: a hold, b hold in direction only, c do not hold, d not run`:
+/// the README's count of `claims`.
+pub fn count_sentence(claims: &[Claim]) -> String {
+    let count = |v: Verdict| claims.iter().filter(|c| c.verdict == v).count();
+    format!(
+        "{} claims on simulated quantities: {} hold, {} hold in direction only, {} do not hold, {} not run",
+        claims.len(),
+        count(Verdict::Holds),
+        count(Verdict::DirectionOnly),
+        count(Verdict::DoesNotHold),
+        count(Verdict::NotRun),
+    )
+}
+
+/// A verdict cell: `**holds**`, with ` (smoke test)` in a smoke test.
+fn verdict_cell(v: Verdict, smoke_test: bool) -> String {
+    if smoke_test {
+        format!("**{v}** (smoke test)")
+    } else {
+        format!("**{v}**")
+    }
+}
+
 fn readme(r: &Readme<'_>) -> String {
-    let mut s = String::from("# Reproduction of Meshkani & Farooq (GMOMatch): Fig. 10 and Table 3\n\n");
+    let mut s = if r.smoke_test {
+        String::from("# Smoke test of the reproduction of Meshkani & Farooq (GMOMatch): Fig. 10 and Table 3\n\n")
+    } else {
+        String::from("# Reproduction of Meshkani & Farooq (GMOMatch): Fig. 10 and Table 3\n\n")
+    };
+    if r.smoke_test {
+        s.push_str(&smoke_banner());
+    }
     let seeds = distinct(r.records, |x| x.spec.seed.to_string());
     s.push_str(&format!(
         "{} runs in {} groups (scenario × algorithm × option set), seeds {seeds}; ridematch {}. Each indicator is \
@@ -697,14 +815,11 @@ fn readme(r: &Readme<'_>) -> String {
         r.groups.len(),
         env!("CARGO_PKG_VERSION"),
     ));
-    let count = |v: Verdict| r.claims.iter().filter(|c| c.verdict == v).count();
+    let what = if r.smoke_test { " (smoke-test verdicts: not findings)" } else { "" };
     s.push_str(&format!(
-        "## Claims\n\n{} claims: {} hold, {} hold in direction only, {} do not hold, {} not run.\n\n",
-        r.claims.len(),
-        count(Verdict::Holds),
-        count(Verdict::DirectionOnly),
-        count(Verdict::DoesNotHold),
-        count(Verdict::NotRun),
+        "## Claims\n\n{}{what}. The claim on computation time rests on measured (wall-clock) times, which \
+         differ from run to run: it is judged in `timing.md`.\n\n",
+        count_sentence(r.claims)
     ));
     let mut t =
         Table::new(&["claim", "paper", "ours (GMOMatch vs Simonetto, or the two settings)", "verdict", "reason"]);
@@ -713,14 +828,23 @@ fn readme(r: &Readme<'_>) -> String {
             c.statement.clone(),
             c.theirs.clone(),
             c.ours.clone(),
-            format!("**{}**", c.verdict),
+            verdict_cell(c.verdict, r.smoke_test),
             c.reason.clone(),
+        ]);
+    }
+    for c in r.timing_claims {
+        t.push(vec![
+            c.statement.clone(),
+            c.theirs.clone(),
+            "measured times: in `timing.md`".into(),
+            "in `timing.md`".into(),
+            "wall-clock times, judged apart".into(),
         ]);
     }
     s.push_str(&t.markdown());
     s.push_str(
-        "\nOurs: `mean ± 95 % half-width` per side, then the relative change (a ratio for computation time). \
-         The same list is in `claims.csv`.\n\n",
+        "\nOurs: `mean ± 95 % half-width` per side, then the relative change. The same list is in `claims.csv` \
+         (without the computation-time claim, which is in `timing.md`).\n\n",
     );
     s.push_str(&format!(
         "### Verdict rules\n\n\
@@ -733,8 +857,9 @@ fn readme(r: &Readme<'_>) -> String {
          the opposite sign or an unresolved difference.\n\
          - **About equal** (wait, detour): `holds` when `|c| ≤ {:.0} %`, else `does not hold`.\n\
          - **Capacity 10 at fleet 210**: `holds` when the mean service rate is at least {} % and the gain over \
-         capacity 4 holds as a change claim (+25 %); `holds in direction only` when the gain is resolved upward \
-         but the level or the magnitude misses; else `does not hold`.\n\
+         capacity 4 holds as a change claim, with the paper's gain from its two rows (as for the capacity claim \
+         below it); `holds in direction only` when the gain is resolved upward but the level or the magnitude \
+         misses; else `does not hold`.\n\
          - A claim over several fleets takes the worst verdict of those that ran; `not run` when none ran (the \
          reason names the missing runs). Table 3's changes are the paper's own between its rows.\n\n",
         100.0 * paper_claims::MAGNITUDE_TOLERANCE,
@@ -746,19 +871,18 @@ fn readme(r: &Readme<'_>) -> String {
     s.push_str(&format!(
         "## Fig. 10\n\nCells: ours `mean ± 95 % half-width` over seeds, the paper's value in brackets where \
          `paper_results.csv` has one (Fig. 10's are read off the text: service rate at fleet 290, VKT at 230–270). \
-         `fig10.csv` has the same with separate columns, and the computation time (cost + solution).\n\n{}",
+         `fig10.csv` has the same with separate columns; the computation times (Fig. 10h) are in `timing.md`.\n\n{}",
         r.fig10.markdown()
     ));
-    s.push_str(&scaled_note(r.groups, |p| matches!(p, PaperPoint::Fig10 { .. })));
+    s.push_str(&scaled_note(r.groups, |p| is_fig10(&p)));
     s.push_str(&figure_list(r.figs, r.figure_note, "fig10"));
     s.push_str(&format!(
         "## Table 3\n\nEvery row of the paper's Table 3 (GMOMatch only; its values in brackets) with ours for \
-         GMOMatch and Simonetto. The paper's cost and solution times are its columns as printed: it does not \
-         say per what they are (its Fig. 10h gives seconds per call), so no claim rests on them; ours are per \
-         update.\n\n{}",
+         GMOMatch and Simonetto. Its cost and solution time columns are in `timing.md`, beside our measured \
+         times.\n\n{}",
         r.table3.markdown()
     ));
-    s.push_str(&scaled_note(r.groups, |p| !matches!(p, PaperPoint::Fig10 { .. })));
+    s.push_str(&scaled_note(r.groups, |p| !is_fig10(&p)));
     s.push_str(&figure_list(r.figs, None, "table3"));
     s.push_str(&others_section(r.groups, r.gap));
     s.push_str(
@@ -772,12 +896,95 @@ fn readme(r: &Readme<'_>) -> String {
         }
         s.push('\n');
     }
-    s.push_str(
+    s.push_str(&files_section(r.figs, r.figure_note));
+    s
+}
+
+/// The report's files. The figures are listed as drawn: SVG, and the same as PNG bitmaps (which the
+/// repository does not keep: `.gitignore` has `reports/**/*.png`).
+fn files_section(figs: &[PathBuf], figure_note: Option<&str>) -> String {
+    let mut s = String::from(
         "## Files\n\n- `fig10.csv`, `fig10.md`, `table3.csv`, `table3.md`: the tables above (CSV: `_mean`, `_ci95`, \
-         `_paper` per indicator).\n- `aggregates.csv`: every group, paper scenario or not, every indicator.\n\
-         - `claims.csv`: the claims and verdicts.\n- `paper_results.csv`: the published numbers.\n\
-         - `*.svg`, `*.png`: the figures.\n",
+         `_paper` per indicator).\n- `aggregates.csv`: every group, paper scenario or not, every simulated \
+         indicator.\n- `claims.csv`: the claims on simulated quantities and their verdicts.\n\
+         - `paper_results.csv`: the published numbers.\n\
+         - `timing.md`, `timing.csv`: the measured computation times per update and the claim on them.\n",
     );
+    let svgs = figs.iter().filter(|p| p.extension().is_some_and(|e| e == "svg")).count();
+    match figure_note {
+        Some(n) => s.push_str(&format!("- no figures: {n}\n")),
+        None if svgs > 0 => s.push_str(&format!(
+            "- {svgs} figures, each as `.svg` and as a `.png` bitmap (a repository may keep the SVGs only).\n"
+        )),
+        None => {}
+    }
+    s.push_str(&format!(
+        "\nEvery file but {} is the same bytes for the same runs: those hold wall-clock times.\n",
+        TIMING_FILES.iter().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(", ")
+    ));
+    s
+}
+
+// ---------------------------------------------------------------------------------------------------
+// timing.md
+
+struct Timing<'a> {
+    groups: &'a [Group],
+    paper: &'a [PaperRow],
+    claims: &'a [Claim],
+    figs: &'a [PathBuf],
+    figure_note: Option<&'a str>,
+    smoke_test: bool,
+}
+
+fn timing_md(t: &Timing<'_>) -> String {
+    let mut s = String::from("# Computation times of the reproduction (wall-clock)\n\n");
+    if t.smoke_test {
+        s.push_str(&smoke_banner());
+    }
+    s.push_str(
+        "The matcher's measured times per update: cost calculation, solution, and their sum, the computation \
+         time, as mean ± 95 % half-width over seeds. They are wall-clock seconds on the machine that ran the \
+         runs, with other runs in parallel (`--jobs`): they differ from run to run and from machine to machine, \
+         so they are kept here, apart from the rest of the report (`README.md`), which is the same bytes for \
+         the same runs. `timing.csv` has every group.\n\n## Claim\n\n",
+    );
+    let mut c = Table::new(&["claim", "paper", "ours (GMOMatch vs Simonetto)", "verdict", "reason"]);
+    for cl in t.claims {
+        c.push(vec![
+            cl.statement.clone(),
+            cl.theirs.clone(),
+            cl.ours.clone(),
+            verdict_cell(cl.verdict, t.smoke_test),
+            cl.reason.clone(),
+        ]);
+    }
+    s.push_str(&c.markdown());
+    s.push_str(&format!(
+        "\nThe change rule of `README.md` on the ratio of the two means: `holds` when GMOMatch's time is \
+         resolved above Simonetto's and the ratio is within a quarter of the paper's excess (`×6.8`, `p = 5.8`: \
+         ×{:.2} … ×{:.2}).\n\n",
+        1.0 + 5.8 * (1.0 - paper_claims::MAGNITUDE_TOLERANCE),
+        1.0 + 5.8 * (1.0 + paper_claims::MAGNITUDE_TOLERANCE),
+    ));
+    let wall = &Indicator::WALL_CLOCK;
+    let fig10 = points_table(t.groups, t.paper, is_fig10, wall);
+    s.push_str(&format!(
+        "## Fig. 10h\n\nEvery algorithm and option set at the Fig. 10 fleets.\n\n{}",
+        fig10.markdown.markdown()
+    ));
+    if let Some(n) = t.figure_note {
+        s.push_str(&format!("\nFigures not drawn: {n}\n"));
+    }
+    if t.figs.iter().any(|p| p.file_name().is_some_and(|n| n == format!("{TIMING_FIGURE}.svg").as_str())) {
+        s.push_str(&format!("\n![{TIMING_FIGURE}.svg]({TIMING_FIGURE}.svg)\n"));
+    }
+    let table3 = points_table(t.groups, t.paper, |p| !is_fig10(p), wall);
+    s.push_str(&format!(
+        "\n## Table 3\n\nThe paper's cost and solution times in brackets, as printed: it does not say per what they \
+         are (its Fig. 10h gives seconds per call), so no claim rests on them; ours are seconds per update.\n\n{}",
+        table3.markdown.markdown()
+    ));
     s
 }
 
@@ -837,7 +1044,7 @@ fn figure_list(figs: &[PathBuf], note: Option<&str>, prefix: &str) -> String {
         s.push_str(&format!("Figures not drawn: {n}\n\n"));
     }
     for f in figs.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()) {
-        if f.starts_with(prefix) && f.ends_with(".svg") {
+        if f.starts_with(prefix) && f.ends_with(".svg") && !f.starts_with(TIMING_FIGURE) {
             s.push_str(&format!("![{f}]({f})\n\n"));
         }
     }
@@ -877,7 +1084,6 @@ fn others_section(groups: &[Group], gap: Option<&GapReference>) -> String {
         "VKT (km per vehicle)",
         "wait (min)",
         "detour (min)",
-        "computation time per update (s)",
     ]);
     let gap_cell = |p: Option<&GapPoint>| {
         p.map_or_else(
@@ -907,7 +1113,6 @@ fn others_section(groups: &[Group], gap: Option<&GapReference>) -> String {
             ci(Indicator::VktKmPerVehicle),
             ci(Indicator::WaitMin),
             ci(Indicator::DetourMin),
-            ci(Indicator::ComputationTimeS),
         ]);
     }
     if t.rows.is_empty() {

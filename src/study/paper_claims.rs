@@ -315,8 +315,9 @@ fn table3_claim(
 /// Fig. 10's fleets.
 pub const FIG10_FLEETS: [u32; 5] = [210, 230, 250, 270, 290];
 
-/// Every claim, in the report's order, each with a verdict computed from `groups` (see the module's
-/// rules) against the published `paper` rows.
+/// Every claim on simulated quantities, in the report's order, each with a verdict computed from
+/// `groups` (see the module's rules) against the published `paper` rows; the claim on computation
+/// times is [`timing_claims`].
 pub fn claims(groups: &[Group], paper: &[PaperRow]) -> Vec<Claim> {
     use Indicator::*;
     let mut out = Vec::new();
@@ -373,16 +374,6 @@ pub fn claims(groups: &[Group], paper: &[PaperRow]) -> Vec<Claim> {
         let points = FIG10_FLEETS.iter().map(|&f| fig10_point(groups, f, ind, 0.0)).collect();
         out.push(judge_points(id, what.to_string(), "no significant difference".into(), ind, Kind::Equal, points));
     }
-    let comp = [(210, 4.0), (270, 5.0), (290, 5.8)];
-    out.push(judge_points(
-        "fig10-computation",
-        "Fig. 10h: GMOMatch's computation time per update is ×5 (fleet 210), ×6 (270), ×6.8 (290) Simonetto's"
-            .to_string(),
-        comp.iter().map(|&(f, p)| format!("fleet {f}: {}", fmt_change(p, true))).collect::<Vec<_>>().join("; "),
-        ComputationTimeS,
-        Kind::Change { ratio: true },
-        comp.iter().map(|&(f, p)| fig10_point(groups, f, ComputationTimeS, p)).collect(),
-    ));
     out.push(capacity_full(groups, paper));
     let cap = |fleet| {
         (format!("fleet {fleet}"), PaperPoint::Capacity { fleet, cap: 10 }, PaperPoint::Capacity { fleet, cap: 4 })
@@ -438,6 +429,23 @@ pub fn claims(groups: &[Group], paper: &[PaperRow]) -> Vec<Claim> {
     out
 }
 
+/// The claims on measured (wall-clock) times, kept apart from [`claims`]: their numbers differ from
+/// run to run and machine to machine. Fig. 10h: GMOMatch's computation time per update against
+/// Simonetto's, as a ratio.
+pub fn timing_claims(groups: &[Group]) -> Vec<Claim> {
+    use Indicator::*;
+    let comp = [(210, 4.0), (270, 5.0), (290, 5.8)];
+    vec![judge_points(
+        "fig10-computation",
+        "Fig. 10h: GMOMatch's computation time per update is ×5 (fleet 210), ×6 (270), ×6.8 (290) Simonetto's"
+            .to_string(),
+        comp.iter().map(|&(f, p)| format!("fleet {f}: {}", fmt_change(p, true))).collect::<Vec<_>>().join("; "),
+        ComputationTimeS,
+        Kind::Change { ratio: true },
+        comp.iter().map(|&(f, p)| fig10_point(groups, f, ComputationTimeS, p)).collect(),
+    )]
+}
+
 /// The lowest and highest demand of Table 3's scenario 1 that GMOMatch ran (the paper's 10 % and 25 %
 /// when both ran); the pair the paper's endpoints stand for otherwise, to be reported as not run.
 fn demand_pair(groups: &[Group]) -> Vec<(String, PaperPoint, PaperPoint)> {
@@ -461,23 +469,31 @@ fn demand_pair(groups: &[Group]) -> Vec<(String, PaperPoint, PaperPoint)> {
     )]
 }
 
-/// Table 3 s2: capacity 10 reaches 100 % service at fleet 210, +25 % over capacity 4.
+/// Table 3 s2: capacity 10 reaches 100 % service at fleet 210, with the gain over capacity 4 that
+/// the paper's two rows give (100.00 against 79.44: +25.9 %), computed as the companion claim
+/// `table3-capacity-service` computes it.
 fn capacity_full(groups: &[Group], paper: &[PaperRow]) -> Claim {
     let (p10, p4) = (PaperPoint::Capacity { fleet: 210, cap: 10 }, PaperPoint::Capacity { fleet: 210, cap: 4 });
     let ind = Indicator::ServiceRatePct;
     let published = |p| paper_row(paper, p, "gmomatch").and_then(|r| r.value(ind));
-    let theirs = match (published(p10), published(p4)) {
-        (Some(a), Some(b)) => format!("{a:.2} % vs {b:.2} % (+25 %)"),
-        _ => "100 % (+25 %)".to_string(),
+    let gain = table3_change(paper, p10, p4, ind);
+    let stated = gain.map_or_else(String::new, |c| format!(", {} over capacity 4", fmt_change(c, false)));
+    let theirs = match (published(p10), published(p4), gain) {
+        (Some(a), Some(b), Some(c)) => format!("{a:.2} % vs {b:.2} % ({})", fmt_change(c, false)),
+        _ => "100 %".to_string(),
     };
     let mut claim = Claim {
         id: "table3-capacity-full-210".into(),
-        statement: "Table 3 s2: capacity 10 reaches 100 % service at fleet 210, +25 % over capacity 4".into(),
+        statement: format!("Table 3 s2: capacity 10 reaches 100 % service at fleet 210{stated}"),
         theirs,
         ours: "–".into(),
         verdict: Verdict::NotRun,
         reason: String::new(),
         rule: RULE_LEVEL,
+    };
+    let Some(paper_gain) = gain else {
+        claim.reason = "not run: the paper gives no value to compare with".into();
+        return claim;
     };
     let (a, b) = match (side(groups, p10, "gmomatch", ind), side(groups, p4, "gmomatch", ind)) {
         (Ok(a), Ok(b)) => (a, b),
@@ -487,7 +503,7 @@ fn capacity_full(groups: &[Group], paper: &[PaperRow]) -> Claim {
         }
     };
     let level = judge_level(&a, FULL_SERVICE_PCT);
-    let gain = judge_change(&a, &b, 0.25, false);
+    let gain = judge_change(&a, &b, paper_gain, false);
     claim.ours = format!(
         "{} vs {} → {}",
         fmt_ci(&a, 1),
@@ -547,14 +563,69 @@ mod tests {
         assert_eq!(judge_level(&m(97.0, None), FULL_SERVICE_PCT).verdict, Verdict::DoesNotHold);
     }
 
-    #[test]
-    fn no_runs_give_not_run_for_every_claim() {
-        let paper = crate::study::paper_stats::parse_paper_results(
+    fn shipped_paper() -> Vec<PaperRow> {
+        crate::study::paper_stats::parse_paper_results(
             "paper_results.csv",
             include_str!("../../instances/paper/paper_results.csv"),
         )
-        .expect("the shipped file parses");
-        let all = claims(&[], &paper);
+        .expect("the shipped file parses")
+    }
+
+    /// GMOMatch at `point` with a service rate of `sr` % (5 seeds, half-width 0.1).
+    fn gm_group(point: PaperPoint, sr: f64) -> Group {
+        let mut stats = vec![None; Indicator::ALL.len()];
+        stats[0] = Some(MeanCi { n: 5, mean: sr, half_width: Some(0.1) });
+        Group {
+            scenario_name: point.name(),
+            algorithm: "gmomatch".into(),
+            label: String::new(),
+            point: Some(point),
+            seeds: vec![1, 2, 3, 4, 5],
+            setup: crate::study::paper_stats::Setup {
+                fleet: 210,
+                capacity: 4,
+                flexibility_min: 5.0,
+                update_interval_s: 30,
+                trips: 5487.0,
+                shared_share: 0.25,
+                options: Vec::new(),
+            },
+            stats,
+        }
+    }
+
+    #[test]
+    fn both_capacity_claims_judge_the_papers_own_gain() {
+        // Table 3: 100.00 % at capacity 10 against 79.44 % at capacity 4, a gain of +25.9 % (not +25 %).
+        // Ours +19.0 % with full service: inside +25 % ± a quarter (18.75 … 31.25 %), outside +25.9 % ±
+        // a quarter (19.4 … 32.4 %).
+        let groups = [
+            gm_group(PaperPoint::Capacity { fleet: 210, cap: 10 }, 99.5),
+            gm_group(PaperPoint::Capacity { fleet: 210, cap: 4 }, 99.5 / 1.19),
+        ];
+        let all = claims(&groups, &shipped_paper());
+        let by_id = |id: &str| all.iter().find(|c| c.id == id).expect(id);
+        let (full, service) = (by_id("table3-capacity-full-210"), by_id("table3-capacity-service"));
+        assert!(full.statement.ends_with("+25.9 % over capacity 4"), "{}", full.statement);
+        assert_eq!(full.theirs, "100.00 % vs 79.44 % (+25.9 %)");
+        assert_eq!(full.verdict, Verdict::DirectionOnly, "{}", full.reason);
+        let band = |r: &str| r.split("outside ").nth(1).map(|b| b.split(';').next().unwrap_or(b).to_string());
+        assert_eq!(band(&full.reason), Some("+19.4 % … +32.4 %".to_string()), "{}", full.reason);
+        assert_eq!(band(&full.reason), band(&service.reason), "{} / {}", full.reason, service.reason);
+    }
+
+    #[test]
+    fn the_computation_time_claim_is_apart() {
+        let paper = shipped_paper();
+        assert!(claims(&[], &paper).iter().all(|c| c.id != "fig10-computation"));
+        let t = timing_claims(&[]);
+        assert_eq!((t.len(), t[0].id.as_str(), t[0].verdict), (1, "fig10-computation", Verdict::NotRun));
+    }
+
+    #[test]
+    fn no_runs_give_not_run_for_every_claim() {
+        let paper = shipped_paper();
+        let all: Vec<Claim> = claims(&[], &paper).into_iter().chain(timing_claims(&[])).collect();
         assert!(all.len() >= 17);
         for c in &all {
             assert_eq!(c.verdict, Verdict::NotRun, "{}", c.id);

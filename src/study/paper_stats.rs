@@ -53,6 +53,26 @@ impl Indicator {
         Indicator::ComputationTimeS,
     ];
 
+    /// The indicators of the simulation itself: the same bytes for the same runs, on any machine.
+    pub const SIMULATED: [Indicator; 7] = [
+        Indicator::ServiceRatePct,
+        Indicator::VktKmPerVehicle,
+        Indicator::DetourMin,
+        Indicator::WaitMin,
+        Indicator::TrafficTravelTimeMin,
+        Indicator::TrafficSpeedKmh,
+        Indicator::AssignmentsPerVehicle,
+    ];
+
+    /// The matcher's measured (wall-clock) times: they differ from run to run and machine to machine.
+    pub const WALL_CLOCK: [Indicator; 3] =
+        [Indicator::CostTimeS, Indicator::SolutionTimeS, Indicator::ComputationTimeS];
+
+    /// Whether the indicator is a measured time ([`Indicator::WALL_CLOCK`]).
+    pub fn is_wall_clock(self) -> bool {
+        Indicator::WALL_CLOCK.contains(&self)
+    }
+
     /// The CSV column stem, e.g. `service_rate_pct`.
     pub fn key(self) -> &'static str {
         match self {

@@ -521,12 +521,29 @@ struct ChartSpec<'a> {
     extra: Vec<PointSet>,
 }
 
+/// The values an indicator can take: a percentage 0–100, every other one 0 or more.
+fn limits(ind: Indicator) -> (f64, f64) {
+    match ind {
+        Indicator::ServiceRatePct => (0.0, 100.0),
+        _ => (0.0, f64::INFINITY),
+    }
+}
+
+/// `Δ = 30 s`: the update interval of `groups` (the distinct ones, joined).
+fn delta_text<'a>(groups: impl Iterator<Item = &'a Group>) -> String {
+    let mut d: Vec<i64> = groups.map(|g| g.setup.update_interval_s).collect();
+    d.sort_unstable();
+    d.dedup();
+    format!("Δ = {} s", d.iter().map(i64::to_string).collect::<Vec<_>>().join(", "))
+}
+
 fn build(spec: ChartSpec<'_>, x: &dyn Fn(PaperPoint) -> Option<f64>) -> Option<LineChart> {
     let mut c = LineChart {
         title: spec.title,
         x_label: spec.x_label.to_string(),
         y_label: spec.ind.label().to_string(),
         markers: true,
+        y_limits: Some(limits(spec.ind)),
         ..LineChart::default()
     };
     for (name, color, gs) in spec.lines {
@@ -593,10 +610,10 @@ fn charts(groups: &[Group], paper: &[PaperRow]) -> Vec<(String, LineChart)> {
         ("fig10f-traffic-speed", "f", Indicator::TrafficSpeedKmh),
         ("fig10g-assignments", "g", Indicator::AssignmentsPerVehicle),
     ];
-    let ci = "mean ± 95 % CI over seeds";
+    let ci = format!("{}, mean ± 95 % CI", delta_text(fig10.iter().copied()));
     for (stem, letter, ind) in panels {
         let spec = ChartSpec {
-            title: format!("Fig. 10{letter}: {} against fleet size ({ci})", ind.label()),
+            title: format!("Fig. 10{letter}: {} by fleet size ({ci})", ind.label()),
             x_label: "fleet size (vehicles)",
             ind,
             lines: ["gmomatch", "simonetto"].iter().map(|a| (a.to_string(), algo_color(a), plain(a))).collect(),
@@ -610,7 +627,7 @@ fn charts(groups: &[Group], paper: &[PaperRow]) -> Vec<(String, LineChart)> {
     }
     // Fig. 10h: total per algorithm (solid, with its band) and the cost-calculation part (dashed).
     let total = ChartSpec {
-        title: format!("Fig. 10h: computation time per update against fleet size ({ci})"),
+        title: format!("Fig. 10h: computation time per update by fleet size ({ci})"),
         x_label: "fleet size (vehicles)",
         ind: Indicator::ComputationTimeS,
         lines: ["gmomatch", "simonetto"].iter().map(|a| (format!("{a} total"), algo_color(a), plain(a))).collect(),
@@ -651,8 +668,9 @@ fn table3_charts(groups: &[Group], paper: &[PaperRow]) -> Vec<(String, LineChart
                 (a.to_string(), algo_color(a), gs)
             })
             .collect();
+        let s1 = groups.iter().filter(|g| g.point.and_then(demand_x).is_some());
         let spec = ChartSpec {
-            title: format!("Table 3, s1: {} against demand (fleet 150, cap 6)", ind.label()),
+            title: format!("Table 3, s1: {} by demand (fleet 150, cap 6, {})", ind.label(), delta_text(s1)),
             x_label: "shared demand (% of trips)",
             ind,
             lines,
@@ -662,7 +680,7 @@ fn table3_charts(groups: &[Group], paper: &[PaperRow]) -> Vec<(String, LineChart
         out.extend(build(spec, &demand_x).map(|c| (stem.to_string(), c)));
     }
     // Scenarios 2 and 3: x is the capacity or the flexibility, one GMOMatch line per fleet.
-    let per_fleet = |stem: &str, title: String, x_label: &'static str, ind: Indicator, s2: bool| {
+    let per_fleet = |stem: &str, what: String, x_label: &'static str, ind: Indicator, s2: bool| {
         let x = move |p: PaperPoint| match (p, s2) {
             (PaperPoint::Capacity { cap, .. }, true) => Some(f64::from(cap)),
             (PaperPoint::Flexibility { f_min, .. }, false) => Some(f64::from(f_min)),
@@ -681,8 +699,9 @@ fn table3_charts(groups: &[Group], paper: &[PaperRow]) -> Vec<(String, LineChart
         fleets.sort_unstable();
         fleets.dedup();
         let of_fleet = |p: PaperPoint, f: u32| fleet_of(p) == Some(f) && x(p).is_some();
+        let delta = delta_text(groups.iter().filter(|g| g.point.is_some_and(|p| x(p).is_some())));
         let spec = ChartSpec {
-            title,
+            title: format!("{what}, {delta})"),
             x_label,
             ind,
             lines: fleets
@@ -712,7 +731,7 @@ fn table3_charts(groups: &[Group], paper: &[PaperRow]) -> Vec<(String, LineChart
     };
     out.extend(per_fleet(
         "table3-s2-service-rate",
-        "Table 3, s2: GMOMatch service rate against capacity, per fleet (demand 25 %)".into(),
+        "Table 3, s2: GMOMatch service rate by capacity, per fleet (demand 25 %".into(),
         "vehicle capacity (riders)",
         Indicator::ServiceRatePct,
         true,
@@ -724,7 +743,7 @@ fn table3_charts(groups: &[Group], paper: &[PaperRow]) -> Vec<(String, LineChart
     ] {
         out.extend(per_fleet(
             stem,
-            format!("Table 3, s3: GMOMatch {} against flexibility, per fleet (cap 6)", ind.label()),
+            format!("Table 3, s3: GMOMatch {} by flexibility, per fleet (cap 6", ind.label()),
             "flexibility f (min)",
             ind,
             false,

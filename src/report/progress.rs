@@ -227,7 +227,8 @@ mod tests {
     #[test]
     fn lines_are_throttled_and_estimate_the_time_left() {
         let (mut l, out) = reporter(5);
-        let at = |s: u64| l.start + Duration::from_secs(s);
+        let start = l.start;
+        let at = |s: u64| start + Duration::from_secs(s);
         // Steps at 1 s and 3 s: within the first 5 s, nothing.
         for (pos, s) in [(1, 1), (2, 3)] {
             l.pos = pos;

@@ -263,7 +263,7 @@ fn measured_times_change_only_the_timing_files() {
         .map(|r| {
             let mut r = r.clone();
             let k = if r.spec.algorithm == "gmomatch" { 7.0 } else { 1.0 };
-            r.summary.cost_time_s_per_update = k * 0.01 + r.summary.cost_time_s_per_update;
+            r.summary.cost_time_s_per_update += k * 0.01;
             r.summary.solution_time_s_per_update *= 3.0;
             r.summary.wall_time.total_s += 100.0;
             r

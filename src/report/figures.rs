@@ -430,8 +430,9 @@ fn color(i: usize) -> RGBAColor {
 fn spread(sets: &[Xyz], y_span: f64, scale: impl Fn(f64) -> f64) -> Vec<Vec<i32>> {
     const STEP: f64 = 12.0;
     let tol = 0.015 * y_span.abs().max(f64::MIN_POSITIVE);
-    // Places: (x, scaled y) and the (set, point) there, in drawing order.
-    let mut places: Vec<(f64, f64, Vec<(usize, usize)>)> = Vec::new();
+    // Places: (x, scaled y) and the (set, point) indices there, in drawing order.
+    type Place = (f64, f64, Vec<(usize, usize)>);
+    let mut places: Vec<Place> = Vec::new();
     for (i, pts) in sets.iter().enumerate() {
         for (j, &(x, y, _)) in pts.iter().enumerate() {
             let v = scale(y);

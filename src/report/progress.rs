@@ -156,7 +156,7 @@ impl Lines {
 /// assert_eq!(progress_line(0, 8, "runs", Duration::from_secs(7), "size 2x4"), "progress: 0/8 runs (0 %), 7 s elapsed, size 2x4");
 /// ```
 pub fn progress_line(pos: u64, len: u64, unit: &str, elapsed: Duration, message: &str) -> String {
-    let pct = if len == 0 { 100 } else { (100 * pos.min(len)) / len };
+    let pct = (100 * pos.min(len)).checked_div(len).unwrap_or(100);
     let mut s = format!("progress: {pos}/{len} {unit} ({pct} %), {} elapsed", fmt_duration(elapsed.as_secs_f64()));
     if pos > 0 && pos < len {
         let left = elapsed.as_secs_f64() * (len - pos) as f64 / pos as f64;

@@ -123,6 +123,8 @@ fn the_example_runs_through_the_gap_study() {
         assert_eq!(names, ["gmomatch", "greedy insertion"]);
         for o in &r.outcomes {
             assert!(o.verified);
+            // The study reads each run's typed termination: both heuristics run to their end.
+            assert_eq!((&o.termination, o.time_limited), (&Termination::Complete, false), "{o:?}");
             if r.reference.proven {
                 assert!(o.served <= r.reference.served.unwrap(), "{o:?} above {:?}", r.reference);
                 assert!(o.served_gap.unwrap() >= 0.0 && o.weighted_gap.unwrap() >= -1e-12, "{o:?}");
@@ -134,6 +136,10 @@ fn the_example_runs_through_the_gap_study() {
     ridematch::report::gap::write(dir.path(), &study).unwrap();
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(md.contains("| greedy insertion | library matcher `greedy-insertion` | route duration increase |"), "{md}");
+    assert!(md.contains("| cut runs |"), "{md}");
+    let csv = std::fs::read_to_string(dir.path().join("instances.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",time_limited,termination"), "{csv}");
+    assert!(csv.lines().skip(1).all(|l| l.ends_with(",false,complete")), "{csv}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["contenders"][0]["label"], "greedy insertion");

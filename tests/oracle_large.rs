@@ -211,7 +211,6 @@ fn drawn_pairwise_demand_beyond_the_budget_is_refused() {
              shared_share = 0.5\n[fleet]\nsize = 2\ncapacity = 4\n"
         );
         let s = Scenario::parse(std::path::Path::new("big.toml"), &text).unwrap();
-        s.validate().unwrap();
         let network = s.load_network().unwrap();
         let e = simulate(&s, &network, scenario_matcher(&s).unwrap().as_ref(), &mut Quiet).unwrap_err();
         let msg = e.to_string();

@@ -1,8 +1,9 @@
 //! Scenario files: everything a simulation run needs, as a versioned TOML document.
 //!
 //! Every field is documented in `docs/scenarios.md`; unknown fields are refused with the file, the line
-//! and the field. Values are checked when the file is read ([`Scenario::validate`]), so a run never
-//! starts on a scenario it cannot finish.
+//! and the field. [`ScenarioFile`] is the document as written; [`ScenarioFile::validate`] checks every
+//! value and makes the [`Scenario`] a run takes, so a run never starts on a scenario it cannot finish,
+//! whether it came from a file, from `--set` items ([`ScenarioFile::set`]) or from code.
 
 use crate::ids::NodeId;
 use crate::matching::Algorithm;

@@ -30,13 +30,17 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     (header, rows)
 }
 
-/// `results.csv` without its wall-clock columns (the matcher's times per update, the run's wall time).
+/// `results.csv`, which holds no wall-clock column: the matcher's times per update and the run's wall
+/// time are in `run_times.csv`, one row per run in the same order.
 fn results_without_times(dir: &Path) -> Vec<Vec<String>> {
     let (header, rows) = read_csv(&dir.join("results.csv"));
     let timed = ["cost_time_s_per_update", "solution_time_s_per_update", "wall_s"];
-    let keep: Vec<usize> = (0..header.len()).filter(|&i| !timed.contains(&header[i].as_str())).collect();
-    assert_eq!(keep.len() + timed.len(), header.len(), "results.csv has the wall-clock columns {timed:?}");
-    std::iter::once(&header).chain(&rows).map(|r| keep.iter().map(|&i| r[i].clone()).collect()).collect()
+    assert!(!header.iter().any(|h| timed.contains(&h.as_str())), "results.csv has a wall-clock column: {header:?}");
+    let (times_header, times) = read_csv(&dir.join("run_times.csv"));
+    assert_eq!(times_header, ["id", "cost_time_s_per_update", "solution_time_s_per_update", "wall_s"]);
+    let ids: Vec<&String> = rows.iter().map(|r| &r[0]).collect();
+    assert_eq!(ids, times.iter().map(|r| &r[0]).collect::<Vec<_>>(), "run_times.csv's runs are results.csv's");
+    std::iter::once(&header).chain(&rows).cloned().collect()
 }
 
 /// The report's own files (the folder's top level, without the sweep's `results.csv` and `sweep.json`).
@@ -46,7 +50,7 @@ fn report_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         .map(Result::unwrap)
         .filter(|e| e.path().is_file())
         .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
-        .filter(|(name, _)| name != "results.csv" && name != "sweep.json")
+        .filter(|(name, _)| !["results.csv", "run_times.csv", "sweep.json"].contains(&name.as_str()))
         .collect()
 }
 

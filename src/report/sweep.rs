@@ -63,14 +63,37 @@ struct ResultRow<'a> {
     traffic_travel_time_min: Option<f64>,
     traffic_speed_kmh: Option<f64>,
     assignments_per_vehicle: f64,
-    cost_time_s_per_update: f64,
-    solution_time_s_per_update: f64,
     requests_total: usize,
     requests_served: usize,
     requests_expired: usize,
     updates_cut: usize,
     updates_solver_failure: usize,
+}
+
+/// One row of `run_times.csv`: what a run measured in wall-clock seconds, kept apart from
+/// `results.csv` so that the same runs give a byte-identical `results.csv`.
+#[derive(Clone, Debug, Serialize)]
+struct RunTimeRow<'a> {
+    id: &'a str,
+    cost_time_s_per_update: f64,
+    solution_time_s_per_update: f64,
     wall_s: f64,
+}
+
+/// The file of the runs' wall-clock times in a sweep folder.
+pub const RUN_TIMES_FILE: &str = "run_times.csv";
+
+fn run_time_rows(records: &[RunRecord]) -> Result<Vec<u8>, Error> {
+    let rows: Vec<RunTimeRow<'_>> = records
+        .iter()
+        .map(|r| RunTimeRow {
+            id: &r.spec.id,
+            cost_time_s_per_update: r.summary.cost_time_s_per_update,
+            solution_time_s_per_update: r.summary.solution_time_s_per_update,
+            wall_s: r.summary.wall_time.total_s,
+        })
+        .collect();
+    csv_bytes(RUN_TIMES_FILE, &rows)
 }
 
 fn result_rows(records: &[RunRecord]) -> Result<Vec<u8>, Error> {
@@ -92,14 +115,11 @@ fn result_rows(records: &[RunRecord]) -> Result<Vec<u8>, Error> {
                 traffic_travel_time_min: s.traffic_travel_time_min,
                 traffic_speed_kmh: s.traffic_speed_kmh,
                 assignments_per_vehicle: s.assignments_per_vehicle,
-                cost_time_s_per_update: s.cost_time_s_per_update,
-                solution_time_s_per_update: s.solution_time_s_per_update,
                 requests_total: s.requests_total,
                 requests_served: s.requests_served,
                 requests_expired: s.requests_expired,
                 updates_cut: s.updates_cut,
                 updates_solver_failure: s.updates_solver_failure,
-                wall_s: s.wall_time.total_s,
             }
         })
         .collect();
@@ -339,6 +359,7 @@ fn write_index(
         finished: records.iter().map(|r| r.spec.id.clone()).collect(),
     };
     write_atomic(&out.join("results.csv"), &result_rows(records)?)?;
+    write_atomic(&out.join(RUN_TIMES_FILE), &run_time_rows(records)?)?;
     write_atomic(&out.join("sweep.json"), &pretty(&manifest)?)
 }
 

@@ -188,8 +188,11 @@ impl<'a> Replay<'a> {
         };
         scenario.check_network(net, free_flow).map_err(|e| format!("scenario: {e}"))?;
         let m = &scenario.matcher;
+        // The matchers whose plans may move an assigned request (Holding::Reassignable).
         let reassigning = m.algo == "alonso-mora"
-            || m.options.get("committed_reassignable").and_then(toml::Value::as_bool) == Some(true);
+            || m.options
+                .get("committed_reassignable")
+                .is_some_and(|v| v.as_bool() == Some(true) || v.as_str() == Some("true"));
         Ok(Replay {
             scenario,
             net,

@@ -1,4 +1,4 @@
-//! Alonso-Mora per update (BASELINES.md §1) at paper scale (`downtown`, 290 vehicles, 46 requests)
+//! Alonso-Mora per update (docs/alonso-mora.md) at paper scale (`downtown`, 290 vehicles, 46 requests)
 //! and city scale (`grid:60x60`, 3000 vehicles, 300 requests), capacity 4 and 10, default settings
 //! (RV cap 30, 0.2 s RTV budget per vehicle, 20 s ILP limit), with the trips enumerated, the budget
 //! cuts and the time of each phase printed once per case; and the paper-scale capacity-4 case again

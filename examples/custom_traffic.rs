@@ -200,8 +200,11 @@ fn main() -> Result<(), Error> {
     for factor in [1.0, 1.5] {
         let summary = tables(&run(factor)?)?.summary;
         println!(
-            "factor {factor}: service rate {:.3}, wait {:.2} min, {:.2} km per vehicle, {} updates",
-            summary.service_rate, summary.wait_min, summary.vkt_km_per_vehicle, summary.updates
+            "factor {factor}: service rate {}, wait {:.2} min, {:.2} km per vehicle, {} updates",
+            summary.service_rate.map_or("undefined (no request)".into(), |r| format!("{r:.3}")),
+            summary.wait_min,
+            summary.vkt_km_per_vehicle,
+            summary.updates
         );
     }
     Ok(())

@@ -65,7 +65,7 @@ enum Command {
     /// The optimality-gap study: every heuristic against the proven batch optimum on generated instance
     /// families (LP bound beyond the exact range); tables, figures and summary.json in --out.
     Gap(GapArgs),
-    /// LP relaxation / total-unimodularity study on generated Step-1 instances (SPEC §5): writes
+    /// LP relaxation / total-unimodularity study on generated Step-1 instances (paper Lemma 1; docs/tu-study.md): writes
     /// DIR/summary.json and DIR/report.md.
     Tu(TuArgs),
     /// Run a rolling-horizon simulation of a scenario file: summary.json, updates.csv, requests.csv,
@@ -696,7 +696,7 @@ fn tu(a: TuArgs) -> anyhow::Result<ExitCode> {
     bar.finish();
     let runtime_s = start.elapsed().as_secs_f64();
     let mut json = serde_json::to_value(&summary)?;
-    // Every count also at the top level (`lemma1_holds`, `lp_equals_exact`, …), as SPEC §5's readers expect.
+    // Every count also at the top level (`lemma1_holds`, `lp_equals_exact`, …), as docs/tu-study.md documents them.
     if let (Some(top), Some(counts)) = (json.as_object().cloned(), json["counts"].as_object().cloned()) {
         for (k, v) in counts {
             if !top.contains_key(&k) {

@@ -1,4 +1,4 @@
-//! Bad input (issue 2, "Bad input"; SPEC §8): one test per class, through the library loaders and the
+//! Bad input (issue 2, "Bad input"; docs/cli.md): one test per class, through the library loaders and the
 //! CLI. Each must give a message naming the file, the field or line, and the problem; a non-zero exit;
 //! never a panic; and no output file when `--out` was given.
 //!

@@ -1,7 +1,7 @@
 //! The schedule checker against a deliberately simple reference evaluator (issue 2, point 7), and the
 //! solution checker against hand-broken solutions.
 //!
-//! The reference below is written from SPEC §1 ("Schedule feasibility") alone. It walks the plan from
+//! The reference below is written from docs/model.md ("Schedule feasibility") alone. It walks the plan from
 //! the anchor: arrival = previous departure + `tt`; a pickup waits until `e_r`; pickup ≤ `q_r` (z1);
 //! drop-off ≤ `l_r` (z2); a drop-off needs an earlier pickup (or the rider on board); load ≤ `cap_v`
 //! (z0); every onboard rider and every picked-up rider is dropped off; every assigned rider is served

@@ -1,4 +1,4 @@
-//! The command line (SPEC §8, issue 2 "Done when"): generate → solve → check, `check` on hand-broken
+//! The command line (docs/cli.md, issue 2 "Done when"): generate → solve → check, `check` on hand-broken
 //! solutions, byte-identical generation for a seed, and `network`.
 
 use serde_json::Value;

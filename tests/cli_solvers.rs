@@ -1,4 +1,4 @@
-//! `ridematch assign` and `ridematch match` (SPEC §8): results, output shape and bad input.
+//! `ridematch assign` and `ridematch match` (docs/cli.md): results, output shape and bad input.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -59,7 +59,7 @@ fn check_generated(net: &Net, sampler: &OdSampler, cfg: &BatchConfig) -> Result<
     prop_assert!(inst.pool().iter().enumerate().all(|(i, r)| r.index() == i));
     for r in inst.requests() {
         let h = net.oracle.tt(r.origin, r.destination).unwrap();
-        // The paper's windows (SPEC §1): e = t_r, q = e + f, l = e + H + f; trips of at least MIN_TRIP_S.
+        // The paper's windows (docs/model.md): e = t_r, q = e + f, l = e + H + f; trips of at least MIN_TRIP_S.
         prop_assert_eq!(r.earliest_departure, r.request_time);
         prop_assert_eq!(r.latest_departure, r.earliest_departure + cfg.flexibility_s);
         prop_assert_eq!(r.latest_arrival, r.earliest_departure + h + cfg.flexibility_s);

@@ -299,7 +299,7 @@ fn fig6_z3_prunes_only_for_lack_of_seats() {
     assert_eq!(step2(&sol, 0), vec![round(8, &[(2, 1, 110)]), round(4, &[(4, 1, 190)])], "{d}");
 }
 
-/// Fig. 6 with the default weights (SPEC §2 [D]: maximum cardinality, then least total `c_vv'`). The
+/// Fig. 6 with the default weights (docs/gmomatch.md: maximum cardinality, then least total `c_vv'`). The
 /// paper's first round matches v2 with v1 alone, but with five nodes and a matching of two available
 /// (e.g. {v2,v1} + {v4,v5}: v4→v5 passes z1'–z3' in round 1 just as in round 2), a maximum-cardinality
 /// matching makes two merges, so the text's round 2 cannot occur. Every two-edge matching pairs one

@@ -1,4 +1,4 @@
-//! Property tests of GMOMatch (SPEC §2, issue 5) on generated batches with en-route vehicles, over
+//! Property tests of GMOMatch (docs/gmomatch.md, issue 5) on generated batches with en-route vehicles, over
 //! every option combination of `GmoConfig`: the plans pass the independent checker, no request is
 //! served twice, Step 2 never loses a Step-1 assignment, the loop's bookkeeping and stopping rules
 //! hold, every recorded merge obeys z1'–z3' and the feasible-set rule, runs are deterministic, and the
@@ -99,7 +99,7 @@ fn seats_of(inst: &Instance, rs: &[RequestId]) -> i64 {
     rs.iter().map(|&r| i64::from(inst.request(r).pax)).sum()
 }
 
-/// `V_r^f` as SPEC §2 defines it, for a main iteration whose vehicles hold `seats` (count occupancy:
+/// `V_r^f` as docs/gmomatch.md defines it, for a main iteration whose vehicles hold `seats` (count occupancy:
 /// z0 needs a free seat; timeline: every vehicle), nearest `K` by (ETA, id) when capped.
 fn feasible_set(inst: &Instance, cfg: &GmoConfig, seats: &[i64], r: RequestId) -> BTreeSet<VehicleId> {
     let req = inst.request(r);

@@ -216,7 +216,7 @@ fn generated_instance_and_solution_round_trip_through_files() {
     let raw: Value = read_json(&spath).unwrap();
     assert_eq!(raw["format"], SOLUTION_FORMAT);
     assert_eq!(raw["version"], SOLUTION_VERSION);
-    // SPEC §8: every solve output carries these.
+    // docs/cli.md: every solve output carries these.
     for key in ["served", "unserved", "total_route_duration_s", "vehicles", "timing", "verified"] {
         assert!(raw.get(key).is_some(), "solution JSON lacks {key}");
     }

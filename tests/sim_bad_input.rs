@@ -1,4 +1,4 @@
-//! Bad scenario files and `simulate` options (SPEC §8, as `tests/bad_input.rs` for instances): each
+//! Bad scenario files and `simulate` options (docs/cli.md, as `tests/bad_input.rs` for instances): each
 //! exits 2 with the scenario file and the field in the message, never panics, and writes neither the
 //! `--out` folder nor the `--dump-batches` folder.
 
@@ -208,7 +208,7 @@ fn explicit_start_nodes_are_checked() {
     refused(&with("nodes = [4]", "nodes = [4, 5]"), &[], &["fleet.nodes", "2 start nodes", "fleet.size = 1"]);
 }
 
-/// SIMULATION §6: in simulation a matcher's limits are deterministic caps unless the scenario sets
+/// docs/simulation.md: in simulation a matcher's limits are deterministic caps unless the scenario sets
 /// `matcher.wall_clock_limits = true`; a wall-clock option, or Alonso-Mora's published preset (which
 /// has wall-clock budgets), is refused otherwise.
 #[test]

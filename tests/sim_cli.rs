@@ -1,4 +1,4 @@
-//! The simulator through the command line (SIMULATION §5–§6): a run with a single matching update
+//! The simulator through the command line (docs/simulation.md): a run with a single matching update
 //! agrees with `ridematch solve` on its dumped batch; dumped batches re-check with `ridematch check`
 //! (under traffic too: they carry the link times they were built with); runs are byte-for-byte
 //! reproducible with the wall-clock fields masked, Alonso-Mora included, and a different seed differs;
@@ -182,7 +182,7 @@ fn analyze_gives_back_every_file_of_the_run_and_names_a_corrupt_line() {
     assert!(err.contains(&format!("events.jsonl: line {} (pickup)", p + 2)) && err.contains("Onboard"), "{err}");
 }
 
-/// Every batch of a congested run, as dumped, passes `ridematch check` (SIMULATION §6): the dump
+/// Every batch of a congested run, as dumped, passes `ridematch check` (docs/simulation.md): the dump
 /// carries the link-time estimates its oracle was built from.
 #[test]
 fn dumped_batches_recheck_with_the_cli_under_traffic() {

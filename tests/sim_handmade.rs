@@ -1,4 +1,4 @@
-//! Hand-made scenarios with every time worked out by hand (SIMULATION §1–§3): explicit trips
+//! Hand-made scenarios with every time worked out by hand (docs/simulation.md): explicit trips
 //! (`[[demand.trip]]`) and start nodes (`fleet.nodes`) on small grids.
 //!
 //! `grid:RxC` (src/network/generators.rs): node `(i, j)` is `i·C + j`, links of 200 m both ways between

@@ -1,4 +1,4 @@
-//! SIMULATION §6's invariants as properties: small random scenarios on `grid:4x4` and `downtown`
+//! docs/simulation.md's invariants as properties: small random scenarios on `grid:4x4` and `downtown`
 //! (at most 60 expected trips over 5 minutes, congested at random through the capacity factors), run
 //! with every matcher under every traffic mode. Each run must keep every invariant the log shows
 //! (`common/sim.rs`, [`invariants`]) and every batch must re-check with the independent checker

@@ -335,7 +335,7 @@ fn mutate_all(run: &Run, dir: &Path, name: &str) -> Tally {
             let negative = what.ends_with("= -1") || what.ends_with("= -1.0");
             if (unconfirmed.contains(&i) && ["vehicle", "request"].contains(&key))
                 || (traffic && unserved.contains(&i) && ["origin", "destination"].contains(&key))
-                || (!negative && (key.starts_with("wall.") || key == "gridlock_moves"))
+                || (!negative && key.starts_with("wall."))
             {
                 continue;
             }

@@ -1,4 +1,4 @@
-//! `ridematch tu` (SPEC §5, §8): the summary's keys and the facts Lemma 1 promises on every generated
+//! `ridematch tu` (docs/tu-study.md): the summary's keys and the facts Lemma 1 promises on every generated
 //! Step-1 instance, determinism for a seed, and clear errors for bad arguments.
 
 #[path = "common/nets.rs"]

@@ -1,4 +1,4 @@
-//! GMOMatch (Meshkani & Farooq, §3.2–3.4; SPEC §2): per update, main iterations of Step 1 (one-to-one
+//! GMOMatch (Meshkani & Farooq, §3.2–3.4; docs/gmomatch.md): per update, main iterations of Step 1 (one-to-one
 //! request–vehicle assignment) and Step 2 (maximum-weight matching on the vehicle graph to merge
 //! riders), until no request is left or Step 1 finds no feasible link.
 

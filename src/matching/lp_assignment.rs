@@ -1,4 +1,4 @@
-//! Step 1 by the LP relaxation (SPEC §5): problem (5) solved with clarabel in two phases (maximum
+//! Step 1 by the LP relaxation (paper Lemma 1; docs/tu-study.md): problem (5) solved with clarabel in two phases (maximum
 //! cardinality, then minimum cost at that cardinality), after a tiny deterministic perturbation of the
 //! costs that makes the optimum unique, so that the interior-point method returns a vertex, which total
 //! unimodularity (Lemma 1) makes integral.

@@ -1,4 +1,4 @@
-//! Rebalancing (BASELINES.md §1.6): send idle vehicles toward the origins of requests left unserved,
+//! Rebalancing (docs/alonso-mora.md, "Rebalancing"): send idle vehicles toward the origins of requests left unserved,
 //! by a minimum-travel-time assignment of `min(|V_idle|, |R_ko|)` pairs. A move is advice for the
 //! simulator: it commits the vehicle to nothing.
 

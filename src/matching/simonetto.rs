@@ -1,4 +1,4 @@
-//! The Simonetto, Monteil & Gambella (2019) baseline (BASELINES.md §2, SMG-LAP): context mapping, the
+//! The Simonetto, Monteil & Gambella (2019) baseline (docs/simonetto.md): context mapping, the
 //! cost of adding one request to each candidate vehicle, and one linear assignment per update, so that
 //! each vehicle takes at most one new request and assigned requests are final.
 
@@ -87,7 +87,7 @@ impl Default for SimonettoConfig {
     }
 }
 
-/// The paper's configuration (SPEC §3): GMOMatch's Step-1 search space, cost (total route duration),
+/// The paper's configuration (docs/simonetto.md): GMOMatch's Step-1 search space, cost (total route duration),
 /// PathCost rule and z0, i.e. "Step 1 contains every stage of Simonetto's method".
 pub fn paper_config() -> SimonettoConfig {
     SimonettoConfig {

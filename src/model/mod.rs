@@ -1,4 +1,4 @@
-//! The ride-matching model (SPEC §1): ids, units, requests, vehicles, stops, batch instances and
+//! The ride-matching model (docs/model.md): ids, units, requests, vehicles, stops, batch instances and
 //! solutions. An [`Instance`] is validated once when built and immutable afterwards.
 
 mod instance;

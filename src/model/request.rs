@@ -1,4 +1,4 @@
-//! Requests, vehicles and stops as the paper defines them (SPEC §1).
+//! Requests, vehicles and stops as the paper defines them (docs/model.md).
 
 use crate::ids::{NodeId, RequestId, VehicleId};
 use crate::units::Seconds;

@@ -1,4 +1,4 @@
-//! Solutions as written by `ridematch solve` and read by `ridematch check` (SPEC §8).
+//! Solutions as written by `ridematch solve` and read by `ridematch check` (docs/formats.md).
 
 use super::request::StopKind;
 use crate::ids::{NodeId, RequestId, VehicleId};

@@ -1,5 +1,5 @@
 //! Exhaustive single-vehicle routing: the best precedence-valid stop order for a vehicle's onboard
-//! passengers (drop-offs) and a set of requests to pick up and drop off (BASELINES.md §0.4).
+//! passengers (drop-offs) and a set of requests to pick up and drop off (docs/model.md).
 
 use super::view::{RouteCost, StopInfo};
 use crate::model::{Instance, NodeId, RequestId, Seconds, Stop, VehicleId};
@@ -29,7 +29,7 @@ pub struct BestRoute {
 /// inequality, since a drop-off can then never beat `e_r + H_r` — or, where `H_r` was frozen above
 /// today's shortest ride, beat it by at most the difference, which the bound then subtracts); with the
 /// triangle inequality, a route
-/// whose pending stop can no longer be reached in time is cut (BASELINES.md §0.4 look-ahead). Children
+/// whose pending stop can no longer be reached in time is cut (the look-ahead of docs/model.md). Children
 /// are tried nearest first; ties keep the first order found, so the result is deterministic.
 ///
 /// # Panics

@@ -15,7 +15,7 @@ pub struct Priced {
     pub plan: Vec<Stop>,
 }
 
-/// How PathCost searches (SPEC §2).
+/// How PathCost searches (docs/gmomatch.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PathCostConfig {
     /// The cost functional (the paper: route duration).

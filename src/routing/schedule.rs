@@ -1,4 +1,4 @@
-//! Schedule feasibility (SPEC §1): the one checker that every matcher, the simulator and
+//! Schedule feasibility (docs/model.md): the one checker that every matcher, the simulator and
 //! `ridematch check` trust.
 //!
 //! Walking the plan from the vehicle's anchor, the arrival at each stop is the previous departure plus

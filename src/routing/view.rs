@@ -4,7 +4,7 @@
 use crate::model::{Instance, NodeId, Seconds, Stop, StopKind, VehicleId};
 use crate::network::UNREACHABLE;
 
-/// Which cost functional of a plan to minimise (SPEC §1).
+/// Which cost functional of a plan to minimise (docs/model.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RouteCost {
     /// Route duration: from the anchor time to the end of the last stop, waiting included (the paper's

@@ -164,7 +164,8 @@ struct Replay<'a> {
     counts: EndCounts,
     max_matcher_s: f64,
     totals: EndTotals,
-    forced_full: u64,
+    /// Forced (gridlock) link events, partial ones included.
+    forced: u64,
     partials: usize,
     last_partial: Option<(u8, usize)>,
     partial_ms: Option<i64>,
@@ -219,7 +220,7 @@ impl<'a> Replay<'a> {
             counts: EndCounts::default(),
             max_matcher_s: 0.0,
             totals: EndTotals::default(),
-            forced_full: 0,
+            forced: 0,
             partials: 0,
             last_partial: None,
             partial_ms: None,
@@ -722,8 +723,8 @@ impl<'a> Replay<'a> {
             return fail(format!("metres {metres} is not finite"));
         }
         let mode = self.scenario.traffic.mode;
-        if forced && (partial || mode != TrafficMode::Queue) {
-            return fail("a forced (gridlock) move outside the queue model or on a partial traversal");
+        if forced && mode != TrafficMode::Queue {
+            return fail("a forced (gridlock) move outside the queue model");
         }
         if partial {
             // The share of the link covered by free-flow progress: at most (t - entered) / free flow, and
@@ -804,8 +805,9 @@ impl<'a> Replay<'a> {
             }
             (self.last_partial, self.partial_ms) = (Some(key), Some(t_ms));
             self.partials += 1;
-        } else if forced {
-            self.forced_full += 1;
+        }
+        if forced {
+            self.forced += 1;
         }
         self.counts.links += 1;
         self.totals.metres += metres;
@@ -916,12 +918,14 @@ impl<'a> Replay<'a> {
             return fail("update events after the last update");
         }
         let queue = self.scenario.traffic.mode == TrafficMode::Queue;
-        // Every forced traversal was a gridlock move; a move whose traversal had not ended by the end (or
-        // ended in a stuck departure) has no forced link event.
-        if (!queue && gridlock_moves > 0) || gridlock_moves < self.forced_full {
+        // The simulator counts the gridlock moves from the traversals it marks forced (a head pushed off
+        // its link, or a departure pushed onto a full link, marks the traversal it starts or ends), so
+        // the count is the number of forced link events, partial ones included.
+        if (!queue && gridlock_moves > 0) || gridlock_moves != self.forced {
             return fail(format!(
-                "gridlock_moves {gridlock_moves} is below the {} forced traversals (or not 0 outside the queue model)",
-                self.forced_full
+                "gridlock_moves {gridlock_moves} is not the {} forced link events (and must be 0 outside the \
+                 queue model)",
+                self.forced
             ));
         }
         let parts = [("traffic_s", wall.traffic_s), ("oracle_s", wall.oracle_s), ("matching_s", wall.matching_s)];

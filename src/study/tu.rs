@@ -1,9 +1,9 @@
-//! The LP-relaxation / total-unimodularity study (SPEC §5; paper Lemma 1, Fig. 4, problem (5)).
+//! The LP-relaxation / total-unimodularity study (docs/tu-study.md; paper Lemma 1, Fig. 4, problem (5)).
 //!
 //! On generated batches, GMOMatch's Step-1 assignment problem (5) — built by the same code as Step 1 —
 //! is checked for the Lemma-1 structure, brute-force total unimodularity (small matrices), LP = exact
 //! optimum and integrality of the clarabel solution with and without the tie-breaking perturbation.
-//! The contrast: the LP relaxations of the trip–vehicle set packing (Formulation A, SPEC §4) and of the
+//! The contrast: the LP relaxations of the trip–vehicle set packing (Formulation A, docs/exact.md) and of the
 //! degree-constrained matching on Step 2's vehicle graph, against their ILP optima.
 //!
 //! The lexicographic objective (most pairs, then least cost) maps to the LP as two phases, exactly as

@@ -1,5 +1,5 @@
 //! Simulation fixtures shared by `tests/sim_*.rs`: scenarios from TOML text, runs whose every batch is
-//! re-checked, the event log's invariants (SIMULATION §6), and the command line. Included with
+//! re-checked, the event log's invariants (docs/simulation.md), and the command line. Included with
 //! `#[path]`.
 #![allow(dead_code)]
 
@@ -145,7 +145,7 @@ struct Trace {
     dropoff: Option<i64>,
 }
 
-/// Every invariant of SIMULATION §6 that the log alone shows, as a list of problems (empty: all
+/// Every invariant of docs/simulation.md that the log alone shows, as a list of problems (empty: all
 /// hold): requests conserved (served + expired = total when the run finished), nobody picked up or
 /// dropped off twice, a rider dropped by the vehicle that picked them up, occupancy within capacity at
 /// every moment, request times within the loading window, each vehicle at a stop's node when it serves it, consecutive links of one vehicle or

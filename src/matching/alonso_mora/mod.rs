@@ -1,4 +1,4 @@
-//! The Alonso-Mora et al. (2017) baseline (BASELINES.md §1, AM-RTV): the request–vehicle and
+//! The Alonso-Mora et al. (2017) baseline (docs/alonso-mora.md): the request–vehicle and
 //! request–request graph (RV), the trip–vehicle graph grown by the sub-trip rule (RTV), an ILP that
 //! picks one trip per vehicle with a penalty per ignored request, started from a greedy assignment,
 //! and rebalancing of idle vehicles. This module orchestrates the steps; the types are in `types`,

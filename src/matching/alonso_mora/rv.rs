@@ -1,4 +1,4 @@
-//! Step 1 (BASELINES.md §1.3), the RV graph: request–vehicle edges `e(r, v)` (the vehicle can serve
+//! Step 1 (docs/alonso-mora.md), the RV graph: request–vehicle edges `e(r, v)` (the vehicle can serve
 //! `r` with its onboard passengers), capped per request, and request–request edges `e(r1, r2)` (a
 //! virtual empty vehicle at one origin can serve both).
 

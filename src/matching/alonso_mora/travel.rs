@@ -1,4 +1,4 @@
-//! The travel function `travel(v, T)` of BASELINES.md §1.4: the best route of vehicle `v` for its
+//! The travel function `travel(v, T)` (docs/alonso-mora.md): the best route of vehicle `v` for its
 //! onboard passengers and the trip `T`, exact (exhaustive) up to `max_exact_stops` stops, and beyond
 //! that the cheapest insertion of one request into the stored route of a sub-trip. Costs are
 //! incremental over `σ*(v, ∅)`, the onboard-only route.

@@ -36,7 +36,13 @@ fn moves(rebalancing: Option<&str>) -> Vec<(i64, u32, u32)> {
     assert!(problems.is_empty(), "{problems:#?}");
     events
         .iter()
-        .filter_map(|e| if let Event::Rebalance { t, vehicle, node } = *e { Some((t, vehicle, node)) } else { None })
+        .filter_map(|e| {
+            if let Event::Rebalance { t_ms, vehicle, node } = *e {
+                Some((t_ms / 1000, vehicle, node))
+            } else {
+                None
+            }
+        })
         .collect()
 }
 

@@ -78,10 +78,10 @@ fn a_matcher_that_cannot_run_is_a_counted_status_and_the_run_finishes() {
 fn the_trip_limit_is_a_million() {
     let text = SMALL.replace("ALGO", "gmomatch").replace("OPTIONS", "");
     for (trips, ok) in [(1e6, true), (1_000_001.0, false), (5e6, false)] {
-        let mut s = Scenario::parse(Path::new("limits.toml"), &text).unwrap();
+        let mut s = Scenario::parse(Path::new("limits.toml"), &text).unwrap().into_file();
         s.demand.trips = Some(trips);
         match s.validate() {
-            Ok(()) => assert!(ok, "{trips} trips accepted"),
+            Ok(_) => assert!(ok, "{trips} trips accepted"),
             Err(e) => assert!(!ok && e.to_string().contains("demand.trips"), "{trips}: {e}"),
         }
     }

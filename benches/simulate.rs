@@ -16,7 +16,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::{Rng, SeedableRng};
 use ridematch::network::NetSpec;
-use ridematch::sim::scenario::{clock_text, TripEntry};
+use ridematch::sim::scenario::{clock_seconds, clock_text, TripEntry};
 use ridematch::sim::traffic::TrafficMode;
 use ridematch::sim::{scenario_matcher, simulate, Quiet, Scenario};
 use std::path::Path;
@@ -85,11 +85,11 @@ const TRIP_REACH_BLOCKS: i64 = 10;
 /// as `[[demand.trip]]`, seed 1. The gravity model cannot be used there: it weighs every pair of
 /// nodes, which a network beyond the all-pairs budget refuses.
 fn grid141_scenario(algo: &str) -> Scenario {
-    let mut s = scenario(algo, TrafficMode::Queue);
+    let mut s = scenario(algo, TrafficMode::Queue).into_file();
     s.network = format!("grid:{BIG_GRID}x{BIG_GRID}");
     let trips = s.demand.trips.take().expect("fig10 draws its trips").round() as usize;
     let shared = (s.demand.shared_share.take().expect("fig10 has a shared share") * trips as f64).round() as usize;
-    let (start, end) = s.loading_window().unwrap();
+    let (start, end) = (clock_seconds(&s.demand.start).unwrap(), clock_seconds(&s.demand.end).unwrap());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let side = i64::from(BIG_GRID);
     let mut list: Vec<TripEntry> = (0..trips)
@@ -112,8 +112,7 @@ fn grid141_scenario(algo: &str) -> Scenario {
         .collect();
     list.sort_by(|a, b| a.time.cmp(&b.time));
     s.demand.trip_list = list;
-    s.validate().unwrap();
-    s
+    s.validate().unwrap()
 }
 
 fn bench_grid141(c: &mut Criterion) {

@@ -1,13 +1,12 @@
 //! Dense identifiers, the lowest layer with [`crate::units`]: every entity lives in a `Vec` and its id is
 //! its position there. [`crate::model`] re-exports them.
 
-use serde::{Deserialize, Serialize};
-use std::fmt;
-
 macro_rules! dense_id {
     ($(#[$doc:meta])* $name:ident, $label:literal) => {
         $(#[$doc])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+        #[derive(
+            Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, ::serde::Serialize, ::serde::Deserialize,
+        )]
         #[serde(transparent)]
         pub struct $name(pub u32);
 
@@ -19,13 +18,17 @@ macro_rules! dense_id {
             }
         }
 
-        impl fmt::Display for $name {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        impl ::std::fmt::Display for $name {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
                 write!(f, concat!($label, " {}"), self.0)
             }
         }
     };
 }
+
+/// The same kind of id for the other layers' own keys (the simulator's links, agents, vehicles and
+/// requests).
+pub(crate) use dense_id;
 
 dense_id!(
     /// A request (rider group), `r` in the paper.

@@ -20,7 +20,11 @@ fn timeless(events: &[Event]) -> Vec<Event> {
         .map(|mut e| {
             match &mut e {
                 Event::Update { cost_s, solution_s, .. } => (*cost_s, *solution_s) = (0.0, 0.0),
-                Event::End { wall, .. } => *wall = Default::default(),
+                Event::End { wall, totals, .. } => {
+                    *wall = Default::default();
+                    // The sums of the matcher's wall-clock times.
+                    (totals.cost_s, totals.solution_s) = (0.0, 0.0);
+                }
                 _ => {}
             }
             e

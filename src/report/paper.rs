@@ -807,6 +807,11 @@ pub fn count_sentence(claims: &[Claim]) -> String {
 }
 
 /// A verdict cell: `**holds**`, with ` (smoke test)` in a smoke test.
+/// A claim as a row of the Markdown claims tables: statement, paper, ours, verdict, reason.
+fn claim_row(c: &Claim, smoke_test: bool) -> Vec<String> {
+    vec![c.statement.clone(), c.theirs.clone(), c.ours.clone(), verdict_cell(c.verdict, smoke_test), c.reason.clone()]
+}
+
 fn verdict_cell(v: Verdict, smoke_test: bool) -> String {
     if smoke_test {
         format!("**{v}** (smoke test)")
@@ -843,13 +848,7 @@ fn readme(r: &Readme<'_>) -> String {
     let mut t =
         Table::new(&["claim", "paper", "ours (GMOMatch vs Simonetto, or the two settings)", "verdict", "reason"]);
     for c in r.claims {
-        t.push(vec![
-            c.statement.clone(),
-            c.theirs.clone(),
-            c.ours.clone(),
-            verdict_cell(c.verdict, r.smoke_test),
-            c.reason.clone(),
-        ]);
+        t.push(claim_row(c, r.smoke_test));
     }
     for c in r.timing_claims {
         t.push(vec![
@@ -970,13 +969,7 @@ fn timing_md(t: &Timing<'_>) -> String {
     );
     let mut c = Table::new(&["claim", "paper", "ours (GMOMatch vs Simonetto)", "verdict", "reason"]);
     for cl in t.claims {
-        c.push(vec![
-            cl.statement.clone(),
-            cl.theirs.clone(),
-            cl.ours.clone(),
-            verdict_cell(cl.verdict, t.smoke_test),
-            cl.reason.clone(),
-        ]);
+        c.push(claim_row(cl, t.smoke_test));
     }
     s.push_str(&c.markdown());
     s.push_str(&format!(
